@@ -1,0 +1,194 @@
+#include "neighbour_grid.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "error.h"
+#include "mesh.h"
+
+namespace dem {
+
+void CellGrid::setup(const Vec3& lo, const Vec3& hi, const std::array<bool, 3>& periodic,
+                     double cell_size) {
+  lo_ = lo;
+  len_ = hi - lo;
+  periodic_ = periodic;
+  // Keep the grid within memory: grow the cell until there are at most 16 M cells.
+  double h = cell_size;
+  for (;;) {
+    int64_t total = 1;
+    for (int k = 0; k < 3; ++k) total *= std::max<int64_t>(1, static_cast<int64_t>(len_[k] / h));
+    if (total <= (int64_t(1) << 24)) break;
+    h *= 1.25;
+  }
+  cell_size_ = h;
+  for (int k = 0; k < 3; ++k) {
+    n_[k] = std::max(1, static_cast<int>(len_[k] / h));
+    h_[k] = len_[k] / n_[k];
+  }
+}
+
+std::array<int, 3> CellGrid::coords(const Vec3& x) const {
+  std::array<int, 3> c;
+  for (int k = 0; k < 3; ++k) {
+    int i = static_cast<int>(std::floor((x[k] - lo_[k]) / h_[k]));
+    if (periodic_[k]) {
+      i %= n_[k];
+      if (i < 0) i += n_[k];
+    } else {
+      i = std::clamp(i, 0, n_[k] - 1);
+    }
+    c[k] = i;
+  }
+  return c;
+}
+
+void CellGrid::axis_range(int k, int c, int reach, std::vector<int>& out) const {
+  out.clear();
+  if (periodic_[k]) {
+    if (2 * reach + 1 >= n_[k]) {
+      for (int i = 0; i < n_[k]; ++i) out.push_back(i);
+      return;
+    }
+    for (int d = -reach; d <= reach; ++d) out.push_back(((c + d) % n_[k] + n_[k]) % n_[k]);
+  } else {
+    for (int i = std::max(0, c - reach); i <= std::min(n_[k] - 1, c + reach); ++i) out.push_back(i);
+  }
+}
+
+void CellIndex::resize(int64_t cells) {
+  begin_.assign(static_cast<size_t>(cells), 0);
+  count_.assign(static_cast<size_t>(cells), 0);
+  items_.clear();
+  touched_.clear();
+}
+
+void CellIndex::fill(const std::vector<std::pair<int, int>>& hits) {
+  for (int c : touched_) count_[c] = 0;
+  touched_.clear();
+  items_.resize(hits.size());
+  for (size_t k = 0; k < hits.size(); ++k) {
+    const int c = hits[k].first;
+    if (count_[c] == 0) {
+      begin_[c] = static_cast<int>(k);
+      touched_.push_back(c);
+    }
+    ++count_[c];
+    items_[k] = hits[k].second;
+  }
+}
+
+void sort_by_cell(const CellGrid& grid, Particles& p, CellIndex& cells,
+                  std::vector<int>& cell_of, std::vector<int>& order) {
+  const size_t n = p.size();
+  std::vector<std::pair<int, int>> hits(n);
+  for (size_t i = 0; i < n; ++i) hits[i] = {grid.index_of(p.x.col(i)), static_cast<int>(i)};
+  std::sort(hits.begin(), hits.end());
+  order.resize(n);
+  cell_of.resize(n);
+  for (size_t k = 0; k < n; ++k) {
+    order[k] = hits[k].second;
+    cell_of[k] = hits[k].first;
+    hits[k].second = static_cast<int>(k);  // after the permutation, item k is particle k
+  }
+  p.permute(order);
+  cells.fill(hits);
+}
+
+void build_pairs(const CellGrid& grid, const Particles& p, const CellIndex& cells, double skin,
+                 std::vector<int>& pi, std::vector<int>& pj) {
+  const int n = static_cast<int>(p.size());
+  std::vector<int> count(n + 1, 0);
+  // Two passes (count, then fill at the prefix offsets) keep the result independent of the
+  // number of threads.
+  for (int pass = 0; pass < 2; ++pass) {
+#pragma omp parallel
+    {
+      std::vector<int> ax, ay, az;
+#pragma omp for schedule(dynamic, 64)
+      for (int i = 0; i < n; ++i) {
+        const Vec3 xi = p.x.col(i);
+        const double ri = p.radius[i];
+        const std::array<int, 3> c = grid.coords(xi);
+        const Vec3& h = grid.size();
+        grid.axis_range(0, c[0], static_cast<int>(std::ceil((2 * ri + skin) / h[0])), ax);
+        grid.axis_range(1, c[1], static_cast<int>(std::ceil((2 * ri + skin) / h[1])), ay);
+        grid.axis_range(2, c[2], static_cast<int>(std::ceil((2 * ri + skin) / h[2])), az);
+        int found = 0;
+        int slot = pass ? count[i] : 0;
+        for (int cz : az)
+          for (int cy : ay)
+            for (int cx : ax) {
+              const int cell = grid.index({cx, cy, cz});
+              for (int j = cells.begin(cell); j < cells.end(cell); ++j) {
+                const double rj = p.radius[j];
+                if (rj > ri || (rj == ri && j <= i)) continue;
+                const double cut = ri + rj + skin;
+                if (grid.separation(xi, p.x.col(j)).squaredNorm() < cut * cut) {
+                  if (pass) {
+                    pi[slot] = i;
+                    pj[slot] = j;
+                    ++slot;
+                  }
+                  ++found;
+                }
+              }
+            }
+        if (!pass) count[i + 1] = found;
+      }
+    }
+    if (!pass) {
+      for (int i = 0; i < n; ++i) count[i + 1] += count[i];
+      pi.resize(count[n]);
+      pj.resize(count[n]);
+    }
+  }
+  // Within one owner the order follows the cell walk; sort by j so it is canonical.
+#pragma omp parallel for schedule(dynamic, 256)
+  for (int i = 0; i < n; ++i) std::sort(pj.begin() + count[i], pj.begin() + count[i + 1]);
+}
+
+namespace {
+
+double point_triangle_distance(const Vec3& q, const std::array<Vec3, 3>& t) {
+  return (q - closest_point_on_triangle(q, t[0], t[1], t[2]).point).norm();
+}
+
+}  // namespace
+
+void bin_triangles(const CellGrid& grid, const std::vector<std::array<Vec3, 3>>& corners,
+                   const std::vector<int>& ids, double inflate, const CellIndex* occupied,
+                   CellIndex& out) {
+  const Vec3& h = grid.size();
+  const double half_diag = 0.5 * h.norm();
+  std::vector<std::pair<int, int>> hits;  // (cell, triangle id)
+  for (size_t t = 0; t < corners.size(); ++t) {
+    const auto& tri = corners[t];
+    Vec3 lo = tri[0].cwiseMin(tri[1]).cwiseMin(tri[2]).array() - inflate;
+    Vec3 hi = tri[0].cwiseMax(tri[1]).cwiseMax(tri[2]).array() + inflate;
+    std::array<int, 3> c0, c1;
+    bool outside = false;
+    for (int k = 0; k < 3; ++k) {
+      const double a = (lo[k] - grid.lo()[k]) / h[k], b = (hi[k] - grid.lo()[k]) / h[k];
+      const int n = grid.dims()[k];
+      if (!grid.periodic()[k] && (b < 0 || a >= n)) outside = true;
+      c0[k] = std::clamp(static_cast<int>(std::floor(a)), 0, n - 1);
+      c1[k] = std::clamp(static_cast<int>(std::floor(b)), 0, n - 1);
+      if (grid.periodic()[k] && b - a >= n - 1) { c0[k] = 0; c1[k] = n - 1; }
+    }
+    if (outside) continue;
+    for (int cz = c0[2]; cz <= c1[2]; ++cz)
+      for (int cy = c0[1]; cy <= c1[1]; ++cy)
+        for (int cx = c0[0]; cx <= c1[0]; ++cx) {
+          const int cell = grid.index({cx, cy, cz});
+          if (occupied && occupied->empty(cell)) continue;
+          const Vec3 centre = grid.lo() + Vec3((cx + 0.5) * h[0], (cy + 0.5) * h[1], (cz + 0.5) * h[2]);
+          if (point_triangle_distance(centre, tri) <= inflate + half_diag)
+            hits.emplace_back(cell, ids[t]);
+        }
+  }
+  std::sort(hits.begin(), hits.end());
+  out.fill(hits);
+}
+
+}  // namespace dem

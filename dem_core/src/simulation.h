@@ -1,0 +1,141 @@
+// The simulation: owns every piece of state (particles, materials, walls, belts, sinks, contact
+// lists). No globals: dt, gravity, the domain and the thread count are given to it.
+//
+// One step (velocity Verlet, as LIGGGHTS' nve/sphere):
+//   half kick (v, w) -> drift x -> advance belts and wall poses -> checks and sinks ->
+//   neighbour rebuild when something moved more than the skin allows -> forces -> half kick.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "air_drag.h"
+#include "contact_law.h"
+#include "kinematics.h"
+#include "materials.h"
+#include "mesh.h"
+#include "neighbour_grid.h"
+#include "particles.h"
+#include "sinks.h"
+#include "wall_contacts.h"
+
+namespace dem {
+
+struct InsertRequest {
+  std::vector<double> radii;
+  std::vector<double> fractions;
+  bool mass_fractions = true;
+  double total_mass = 0.0;    // > 0: insert this mass
+  int64_t total_count = 0;    // otherwise this many particles
+  int type = 0;
+  int tag = 0;
+  Vec3 velocity = Vec3::Zero();
+  uint64_t seed = 0;
+};
+
+class Simulation {
+ public:
+  Simulation(double dt, const Vec3& gravity, const Vec3& lo, const Vec3& hi,
+             const std::array<bool, 3>& periodic, int threads);
+
+  // --- set-up -------------------------------------------------------------------------
+  void set_skin(double skin);
+  void set_limits(double max_dt_fraction, double max_speed, double hertz_velocity);
+  void set_threads(int threads);
+  int add_material(const Material& m) { return materials_.add(m); }
+  void set_pair(int a, int b, double e, double mu, double mur, double coh) {
+    materials_.set_pair(a, b, e, mu, mur, coh);
+  }
+  void set_air(const Air& air);
+  std::vector<int64_t> add_particles(int64_t n, const double* x, const double* radius,
+                                     const int* type, const double* v, const double* omega,
+                                     const int* tag);
+  int64_t insert_box(const Vec3& lo, const Vec3& hi, const InsertRequest& req);
+  int64_t insert_mesh(int mesh, const InsertRequest& req);
+  int add_mesh(int64_t nv, const double* vertices, int64_t nt, const int* triangles, int type);
+  int add_plane(const Vec3& point, const Vec3& normal, int type);
+  void set_motion(int mesh, const Motion& m);
+  int add_belt(const BeltPath& path, double speed, double acceleration);
+  void attach_to_belt(int mesh, int belt, double s0);
+  void set_belt_speed(int belt, double target);
+  const Belt& belt(int b) const;
+  int add_sink(const Vec3& lo, const Vec3& hi);
+
+  // --- running ------------------------------------------------------------------------
+  void step(int64_t n);
+
+  // --- reading ------------------------------------------------------------------------
+  const Particles& particles() const { return p_; }
+  const Mesh& mesh(int m) const;
+  int mesh_count() const { return static_cast<int>(meshes_.size()); }
+  const Sink& sink(int s) const;
+  double variable(const std::string& name) const;
+  void timestep_limits(double* rayleigh, double* hertz) const;
+  double time() const { return time_; }
+
+ private:
+  void check_mesh(int m, const char* what) const;
+  void check_timestep() const;
+  void setup_grid();
+  void rebuild();
+  void carry_pair_history(const std::vector<int64_t>& old_keys,
+                          const std::vector<ContactHistory>& old_hist);
+  void build_incidence();
+  void bin_walls(bool statics);
+  bool scan_after_drift();  // checks, sinks; returns true when a rebuild is due
+  void compute_forces();
+  void pair_forces();
+  void particle_forces();  // gather pair forces, walls, gravity, drag
+  // Adds particle i's wall contacts; cdt rolling goes to the three rolling accumulators.
+  void wall_contacts(int i, Vec3& force, Vec3& torque, Vec3& roll, double& capacity,
+                     Vec3& w_ref);
+  void update_walls();
+  std::vector<int64_t> insert(const InsertRequest& req, const Vec3& lo, const Vec3& hi,
+                              int inside_mesh);
+
+  // configuration
+  double dt_;
+  Vec3 gravity_;
+  Vec3 lo_, hi_;
+  std::array<bool, 3> periodic_;
+  int threads_;
+  double skin_ = -1.0;  // < 0: derived from the smallest radius at the first step
+  double max_dt_fraction_ = 0.3;
+  double max_speed_ = 100.0;
+  double hertz_velocity_ = 2.0;
+  Air air_;
+  MaterialTable materials_;
+
+  // state
+  Particles p_;
+  int64_t next_id_ = 1;
+  double time_ = 0.0;
+  int64_t steps_ = 0;
+  int64_t builds_ = 0;
+  std::vector<Mesh> meshes_;
+  std::vector<Belt> belts_;
+  std::vector<Sink> sinks_;
+
+  // neighbour structures
+  CellGrid grid_;
+  bool grid_ready_ = false;
+  bool need_rebuild_ = true;
+  bool statics_dirty_ = true;
+  double grid_rmin_ = 0.0, grid_rmax_ = 0.0;
+  CellIndex cells_;
+  std::vector<int> cell_of_;
+  std::vector<int> pair_i_, pair_j_;
+  std::vector<ContactHistory> pair_hist_;
+  std::vector<Vec3> pair_force_, pair_torque_i_, pair_torque_j_, pair_roll_;
+  std::vector<double> pair_capacity_;
+  std::vector<int> inc_start_, inc_item_;  // per particle: pair index k (i side) or ~k (j side)
+  std::vector<TriangleRef> tri_refs_;      // global triangle id -> (mesh, tri)
+  CellIndex static_bins_, moving_bins_;
+  std::vector<int> planes_;
+  std::vector<Vec3Array> mesh_at_build_;
+  std::vector<WallSlot> wall_slots_;       // kWallSlots per particle
+};
+
+}  // namespace dem

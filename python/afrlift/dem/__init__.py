@@ -1,0 +1,10 @@
+"""afrlift.dem: the C++ DEM core driven from Python (cffi, ABI mode).
+
+>>> from afrlift.dem import Simulation, Material
+"""
+from afrlift.dem.materials import Material
+from afrlift.dem.motion import Arc, BeltMotion, BeltPath, Line, Rotation, Translation
+from afrlift.dem.simulation import DemArgumentError, DemBlowUpError, DemError, Simulation
+
+__all__ = ["Simulation", "Material", "Translation", "Rotation", "BeltPath", "Line", "Arc",
+           "BeltMotion", "DemError", "DemArgumentError", "DemBlowUpError"]

@@ -1,0 +1,47 @@
+"""Material parameters of one particle or wall type, as LIGGGHTS' material properties."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+ROLLING_MODELS = ("cdt", "epsd2")
+
+
+@dataclass(frozen=True)
+class Material:
+    """A DEM material (SI units).
+
+    young: Young's modulus Y [Pa]; poisson: Poisson ratio nu; density [kg/m^3];
+    restitution: coefficient of restitution e in (0, 1]; friction: Coulomb coefficient mu;
+    rolling_friction: mu_r of the rolling model; rolling_model: "cdt" or "epsd2";
+    cohesion: SJKR cohesion energy density [J/m^3].
+    Pair values (e, mu, mu_r, cohesion) default to the mean of the two types' values and can
+    be overridden with ``Simulation.set_pair``.
+    """
+
+    young: float
+    poisson: float
+    density: float
+    restitution: float = 0.5
+    friction: float = 0.5
+    rolling_friction: float = 0.0
+    rolling_model: str = "cdt"
+    cohesion: float = 0.0
+
+    def __post_init__(self) -> None:
+        checks = {
+            "young": (self.young > 0, "> 0 Pa"),
+            "poisson": (-1 < self.poisson < 0.5, "in (-1, 0.5)"),
+            "density": (self.density > 0, "> 0 kg/m^3"),
+            "restitution": (0 < self.restitution <= 1, "in (0, 1]"),
+            "friction": (self.friction >= 0, ">= 0"),
+            "rolling_friction": (self.rolling_friction >= 0, ">= 0"),
+            "cohesion": (self.cohesion >= 0, ">= 0 J/m^3"),
+        }
+        for name, (ok, allowed) in checks.items():
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or not ok:
+                raise ValueError(f"Material.{name} = {value!r} is invalid: must be {allowed}")
+        if self.rolling_model not in ROLLING_MODELS:
+            raise ValueError(f"Material.rolling_model = {self.rolling_model!r} is invalid: "
+                             f"allowed {ROLLING_MODELS}")
