@@ -1,0 +1,21 @@
+"""The bucket elevator: scene, materials, PSD, infeed, theory, one measurement, outcome store.
+
+Typical use::
+
+    from afrlift.elevator import MeasurementRequest, OutcomeStore, SceneConfig, MaterialConfig, PSD
+    req = MeasurementRequest(scene=SceneConfig(), material=MaterialConfig(), psd=PSD(), speed=1.2)
+    record = OutcomeStore("outcomes").get_or_run(req)      # RunRecord
+    record.outlet_share, record.fallback_share, record.frames
+"""
+from afrlift.elevator.frames import WindowFrame, WindowGeometry
+from afrlift.elevator.infeed import Infeed
+from afrlift.elevator.material import MaterialConfig, WallConfig
+from afrlift.elevator.psd import PSD
+from afrlift.elevator.record import RECORD_VERSION, RecordError, RunRecord
+from afrlift.elevator.request import CODE_VERSION, MeasurementRequest, RunConfig
+from afrlift.elevator.scene_config import SceneConfig
+from afrlift.elevator.store import OutcomeStore
+
+__all__ = ["CODE_VERSION", "Infeed", "MaterialConfig", "MeasurementRequest", "OutcomeStore",
+           "PSD", "RECORD_VERSION", "RecordError", "RunConfig", "RunRecord", "SceneConfig",
+           "WallConfig", "WindowFrame", "WindowGeometry"]

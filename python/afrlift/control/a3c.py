@@ -1,0 +1,382 @@
+"""A3C across processes (article Section 2.2.5, Table 2), after pytorch-a3c's split.
+
+The parent builds the shared :class:`~afrlift.control.net.ActorCritic` and
+:class:`~afrlift.control.shared_adam.SharedAdam` (all state in shared memory), starts
+``processes`` workers with the ``start_method`` context and then only watches: it drains the
+workers' log queue into ``steps.csv``/``episodes.csv``, writes atomic checkpoints, and replaces a
+worker that died (reported in ``events.jsonl`` and the summary; at most ``max_restarts`` times
+per rank).
+
+Each worker (rank k, seed ``seed + k``; a replacement adds ``processes * restart``) sets
+``torch.set_num_threads(1)`` (one DEM thread per environment), builds its own environment from the
+picklable ``env_factory``, and runs its budget of episodes: sync the local model from the shared
+one, roll out up to ``n_steps`` steps, compute the losses (:mod:`afrlift.control.rollout`), clip
+the local gradients, copy them explicitly onto the shared parameters and step the shared
+optimizer, both under one lock.
+
+Use::
+
+    trainer = A3CTrainer(A3CConfig(processes=10, episodes_per_process=22), EnvFactory(...), "run")
+    summary = trainer.train(resume=True)   # model in trainer.model, weights in run/model.pt
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+import pathlib
+import queue as queue_mod
+import time
+import traceback
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+import torch
+import torch.multiprocessing as mp
+
+from afrlift._atomic import atomic_path
+from afrlift.control.checkpoint import load_checkpoint, save_checkpoint
+from afrlift.control.logs import EPISODE_COLUMNS, STEP_COLUMNS, CsvLog, write_json
+from afrlift.control.net import ActorCritic
+from afrlift.control.rollout import a3c_losses
+from afrlift.control.shared_adam import SharedAdam
+
+
+@dataclass(frozen=True)
+class A3CConfig:
+    """A3C hyperparameters (defaults: the article's Table 2 where it gives a value)."""
+
+    processes: int = 10
+    """Worker processes, each with its own environment (Table 2: 10)."""
+    episodes_per_process: int = 22
+    """Episode budget of each worker (Table 2: 22; 220 episodes in all)."""
+    max_steps: int = 25
+    """Steps per episode at most (Table 2: 25); the env's own limit applies too."""
+    lr: float = 1e-3
+    """Adam learning rate (Table 2)."""
+    gamma: float = 0.99
+    """Discount factor (Table 2)."""
+    n_steps: int = 10
+    """Steps per update; returns are bootstrapped with V(s') (1 = the article's Eq. 4)."""
+    entropy_coef: float = 0.3
+    """Weight of the policy-entropy bonus. Large because Eq. (1) pays up to -2 per step, so
+    advantages reach tens; at 0.01-0.1 the softmax saturated and training collapsed."""
+    value_coef: float = 0.5
+    """Weight of the value loss in the total loss."""
+    max_grad_norm: float = 5.0
+    """Gradient clipping (L2 norm of the worker's gradient) before transfer."""
+    hidden: int = 32
+    """Hidden neurons per layer (Table 2: 32, two layers)."""
+    seed: int = 0
+    """Base seed; worker k uses seed + k."""
+    checkpoint_every: int = 10
+    """Checkpoint after this many finished episodes (all workers together); always at the end."""
+    max_restarts: int = 3
+    """Replacements allowed per rank before training fails."""
+    start_method: str = "spawn"
+    """torch.multiprocessing start method: 'spawn', 'forkserver' or 'fork'."""
+    lock_timeout_s: float = 5.0
+    """After a worker dies, the update lock still held this long [s] is taken to be the dead
+    worker's and released (a gradient transfer + Adam step takes well under a millisecond)."""
+    log_every_step: bool = True
+    """Write one steps.csv row per environment step."""
+    run_name: str = ""
+    """Name of the run (computed at start when empty: a3c_seed<seed>_<time>)."""
+
+    def __post_init__(self) -> None:
+        ints = {"processes": (1, 1024), "episodes_per_process": (0, 10**7), "max_steps": (1, 10**5),
+                "n_steps": (1, 10**5), "hidden": (1, 4096), "seed": (0, 2**31 - 1),
+                "checkpoint_every": (1, 10**7), "max_restarts": (0, 1000)}
+        for name, (lo, hi) in ints.items():
+            v = getattr(self, name)
+            if not isinstance(v, int) or isinstance(v, bool) or not lo <= v <= hi:
+                raise ValueError(f"A3CConfig.{name} = {v!r} must be an integer in [{lo}, {hi}]")
+        floats = {"lr": (0.0, 1.0), "gamma": (0.0, 1.0), "entropy_coef": (0.0, 10.0),
+                  "value_coef": (0.0, 100.0), "max_grad_norm": (0.0, 1e6),
+                  "lock_timeout_s": (0.01, 3600.0)}
+        for name, (lo, hi) in floats.items():
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or not math.isfinite(v) or not lo <= v <= hi:
+                raise ValueError(f"A3CConfig.{name} = {v!r} is outside the allowed range "
+                                 f"[{lo}, {hi}]")
+        if self.lr <= 0 or self.max_grad_norm <= 0:
+            raise ValueError(f"A3CConfig.lr = {self.lr!r} and max_grad_norm = "
+                             f"{self.max_grad_norm!r} must be > 0")
+        if self.start_method not in ("spawn", "forkserver", "fork"):
+            raise ValueError(f"A3CConfig.start_method = {self.start_method!r}; allowed: "
+                             f"'spawn', 'forkserver', 'fork'")
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def transfer_gradients(local: torch.nn.Module, shared: torch.nn.Module) -> None:
+    """Copy the local model's gradients onto the shared model's parameters (new tensors each
+    time, zeros where a local gradient is missing)."""
+    for lp, sp in zip(local.parameters(), shared.parameters()):
+        sp.grad = lp.grad.detach().clone() if lp.grad is not None else torch.zeros_like(sp)
+
+
+def _worker(rank: int, restart: int, episodes: int, episode_offset: int, cfg: A3CConfig,
+            env_factory: Callable, shared: ActorCritic, optimizer: SharedAdam, lock,
+            log_q, done_counter) -> None:
+    """One A3C worker: ``episodes`` episodes, then exit 0; any exception is reported and exits 1."""
+    try:
+        torch.set_num_threads(1)
+        seed = cfg.seed + rank + cfg.processes * restart
+        torch.manual_seed(seed)
+        gen = torch.Generator().manual_seed(seed)
+        env = env_factory()
+        local = ActorCritic(shared.n_obs, shared.n_actions, shared.hidden)
+        seen: set[str] = set()
+        for ep in range(episodes):
+            new_states: list[str] = []
+            t0 = time.perf_counter()
+            obs, info = env.reset(seed=seed if ep == 0 else None)
+            start_speed = float(info.get("speed", float("nan")))
+            local.load_state_dict(shared.state_dict())
+            buf_obs, buf_act, buf_rew = [], [], []
+            ep_return, steps, updates = 0.0, 0, 0
+            loss_sums = np.zeros(3)
+            terminated = truncated = False
+            while True:
+                with torch.no_grad():
+                    logits, _ = local(obs)
+                action = int(torch.multinomial(torch.softmax(logits[0], -1), 1, generator=gen))
+                obs2, reward, terminated, truncated, info = env.step(action)
+                steps += 1
+                ep_return += reward
+                truncated = truncated or (steps >= cfg.max_steps and not terminated)
+                buf_obs.append(obs)
+                buf_act.append(action)
+                buf_rew.append(float(reward))
+                row = {"kind": "step", "rank": rank, "episode": episode_offset + ep, "t": steps,
+                       "action": action, "speed": info.get("speed"), "reward": float(reward),
+                       "branch": info.get("branch"), "m_i": info.get("m_i"),
+                       "m_o": info.get("m_o"), "share": info.get("share"),
+                       "red_fraction": info.get("red_fraction")}
+                state = f"{json.dumps(info.get('context'), sort_keys=True)}|{info.get('speed')}"
+                if state not in seen:
+                    seen.add(state)
+                    new_states.append(state)
+                obs = obs2
+                if len(buf_rew) >= cfg.n_steps or terminated or truncated:
+                    if terminated:
+                        bootstrap = 0.0
+                    else:
+                        with torch.no_grad():
+                            bootstrap = float(local(obs)[1][0])
+                    logits_b, values_b = local(torch.as_tensor(np.stack(buf_obs)))
+                    losses = a3c_losses(logits_b, values_b, torch.tensor(buf_act), buf_rew,
+                                        bootstrap, cfg.gamma, cfg.entropy_coef, cfg.value_coef)
+                    local.zero_grad()
+                    losses.total.backward()
+                    torch.nn.utils.clip_grad_norm_(local.parameters(), cfg.max_grad_norm)
+                    with lock:
+                        transfer_gradients(local, shared)
+                        optimizer.step()
+                        shared.zero_grad(set_to_none=True)
+                    local.load_state_dict(shared.state_dict())
+                    updates += 1
+                    vals = [float(losses.policy.detach()), float(losses.value.detach()), float(losses.total.detach())]
+                    loss_sums += vals
+                    row.update(update=1, loss_policy=vals[0], loss_value=vals[1],
+                               loss_total=vals[2], entropy=float(losses.entropy.detach()))
+                    buf_obs, buf_act, buf_rew = [], [], []
+                if cfg.log_every_step:
+                    log_q.put(row)
+                if terminated or truncated:
+                    break
+            mean = loss_sums / max(1, updates)
+            ctx = info.get("context", {})
+            with lock:
+                done_counter[rank] += 1
+            log_q.put({"kind": "episode", "rank": rank, "episode": episode_offset + ep,
+                       "steps": steps, "return": ep_return, "success": bool(terminated),
+                       "start_speed": start_speed, "final_speed": info.get("speed"),
+                       "material": ctx.get("material"), "psd": json.dumps(ctx.get("psd")),
+                       "loss_policy": mean[0], "loss_value": mean[1], "loss_total": mean[2],
+                       "updates": updates, "wall_s": time.perf_counter() - t0,
+                       "states": new_states})
+    except BaseException:  # report, then die with a nonzero code so the parent replaces us
+        try:
+            log_q.put({"kind": "error", "rank": rank, "traceback": traceback.format_exc()})
+        finally:
+            os._exit(1)
+
+
+class A3CTrainer:
+    """Runs A3C into ``run_dir``: config.json, steps.csv, episodes.csv, events.jsonl,
+    checkpoint.pt (atomic), model.pt (final weights, state_dict) and summary.json."""
+
+    def __init__(self, config: A3CConfig, env_factory: Callable, run_dir: str | os.PathLike,
+                 n_obs: int = 6, n_actions: int = 5) -> None:
+        self.config = config
+        self.env_factory = env_factory
+        self.run_dir = pathlib.Path(run_dir)
+        self.n_obs, self.n_actions = n_obs, n_actions
+        torch.manual_seed(config.seed)
+        self.model = ActorCritic(n_obs, n_actions, config.hidden)
+        self.model.share_memory()
+        self.optimizer = SharedAdam(self.model.parameters(), lr=config.lr)
+
+    @property
+    def checkpoint_path(self) -> pathlib.Path:
+        return self.run_dir / "checkpoint.pt"
+
+    def _progress(self, done, global_steps, global_episodes, states, deaths, run_name) -> dict:
+        return {"episodes_done": [int(v) for v in done], "global_steps": int(global_steps),
+                "global_episodes": int(global_episodes), "states": sorted(states),
+                "deaths": int(deaths), "run_name": run_name}
+
+    def train(self, resume: bool = True) -> dict:
+        """Train until every rank has finished ``episodes_per_process`` episodes; returns the
+        summary (also written to summary.json)."""
+        cfg = self.config
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        n = cfg.processes
+        done = [0] * n
+        global_steps = global_episodes = deaths_before = 0
+        states: set[str] = set()
+        run_name = cfg.run_name or f"a3c_seed{cfg.seed}_{time.strftime('%Y%m%d-%H%M%S')}"
+        if resume and self.checkpoint_path.exists():
+            ck = load_checkpoint(self.checkpoint_path)
+            self.model.load_state_dict(ck["model"])
+            self.optimizer.load_state_dict(ck["optimizer"])
+            pr = ck["progress"]
+            if len(pr["episodes_done"]) != n:
+                raise ValueError(f"checkpoint {self.checkpoint_path} was written with "
+                                 f"{len(pr['episodes_done'])} processes; A3CConfig.processes = {n}")
+            done = list(pr["episodes_done"])
+            global_steps, global_episodes = pr["global_steps"], pr["global_episodes"]
+            states = set(pr["states"])
+            deaths_before = pr.get("deaths", 0)
+            run_name = pr.get("run_name", run_name)
+        write_json(self.run_dir / "config.json",
+                   {"run_name": run_name, "a3c": cfg.to_dict(), "resumed": bool(resume and done != [0] * n),
+                    "env_factory": repr(self.env_factory)})
+        ctx = mp.get_context(cfg.start_method)
+        lock = ctx.Lock()
+        log_q = ctx.Queue()
+        counter = torch.tensor(done, dtype=torch.int64).share_memory_()
+        steps_log = CsvLog(self.run_dir / "steps.csv", STEP_COLUMNS)
+        ep_log = CsvLog(self.run_dir / "episodes.csv", EPISODE_COLUMNS)
+        events = open(self.run_dir / "events.jsonl", "a", encoding="utf-8")
+        restarts = [0] * n
+        deaths: list[dict] = []
+        errors: dict[int, str] = {}
+        procs: dict[int, mp.Process] = {}
+        t_start = time.perf_counter()
+
+        def start(rank: int) -> None:
+            remaining = cfg.episodes_per_process - int(counter[rank])
+            if remaining <= 0:
+                return
+            p = ctx.Process(target=_worker, name=f"a3c-worker-{rank}",
+                            args=(rank, restarts[rank], remaining, int(counter[rank]), cfg,
+                                  self.env_factory, self.model, self.optimizer, lock, log_q,
+                                  counter))
+            p.start()
+            procs[rank] = p
+
+        def event(kind: str, **kw) -> None:
+            events.write(json.dumps({"event": kind, "time": time.time(), **kw}) + "\n")
+            events.flush()
+
+        def drain(timeout: float) -> int:
+            nonlocal global_steps, global_episodes
+            got = 0
+            while True:
+                try:
+                    row = log_q.get(timeout=timeout if got == 0 else 0.0)
+                except queue_mod.Empty:
+                    return got
+                got += 1
+                kind = row.pop("kind")
+                if kind == "step":
+                    global_steps += 1
+                    row["global_step"] = global_steps
+                    steps_log.write(row)
+                elif kind == "episode":
+                    global_episodes += 1
+                    states.update(row.pop("states", []))
+                    row["global_episode"] = global_episodes
+                    ep_log.write(row)
+                    since_ck[0] += 1
+                elif kind == "error":
+                    errors[row["rank"]] = row["traceback"]
+
+        since_ck = [0]
+        event("start", run_name=run_name, episodes_done=done)
+        try:
+            for r in range(n):
+                start(r)
+            while procs:
+                drain(0.05)
+                for rank, p in list(procs.items()):
+                    if p.is_alive():
+                        continue
+                    drain(0.0)
+                    p.join()
+                    del procs[rank]
+                    if p.exitcode == 0 and int(counter[rank]) >= cfg.episodes_per_process:
+                        continue
+                    info = {"rank": rank, "exitcode": p.exitcode, "episodes_done": int(counter[rank]),
+                            "restart": restarts[rank], "traceback": errors.pop(rank, None)}
+                    deaths.append(info)
+                    event("worker_died", **info)
+                    if not lock.acquire(timeout=cfg.lock_timeout_s):
+                        # no legitimate update holds the lock this long: the dead worker did
+                        lock.release()
+                        event("lock_released", rank=rank)
+                    else:
+                        lock.release()
+                    if restarts[rank] >= cfg.max_restarts:
+                        raise RuntimeError(f"A3C worker {rank} died {restarts[rank] + 1} times "
+                                           f"(A3CConfig.max_restarts = {cfg.max_restarts}); "
+                                           f"last exit code {p.exitcode}: {info['traceback']}")
+                    restarts[rank] += 1
+                    start(rank)
+                    event("worker_replaced", rank=rank, restart=restarts[rank])
+                if since_ck[0] >= cfg.checkpoint_every:
+                    with lock:
+                        self._checkpoint(counter, global_steps, global_episodes, states,
+                                         deaths_before + len(deaths), run_name)
+                    since_ck[0] = 0
+            drain(0.0)
+        finally:
+            for p in procs.values():
+                p.terminate()
+                p.join()
+            steps_log.close()
+            ep_log.close()
+        self._checkpoint(counter, global_steps, global_episodes, states,
+                         deaths_before + len(deaths), run_name)
+        with atomic_path(self.run_dir / "model.pt") as tmp:
+            torch.save(self.model.state_dict(), tmp)
+        summary = {"run_name": run_name, "episodes": global_episodes, "env_steps": global_steps,
+                   "optimizer_steps": self.optimizer.steps, "distinct_states": len(states),
+                   "wall_s_this_session": time.perf_counter() - t_start,
+                   "worker_deaths": deaths_before + len(deaths), "deaths_this_session": deaths,
+                   "episodes_done": [int(v) for v in counter]}
+        event("end", **{k: v for k, v in summary.items() if k != "deaths_this_session"})
+        events.close()
+        write_json(self.run_dir / "summary.json", summary)
+        return summary
+
+    def _checkpoint(self, counter, global_steps, global_episodes, states, deaths, run_name) -> None:
+        save_checkpoint(self.checkpoint_path, self.model, self.optimizer,
+                        self._progress(counter.tolist(), global_steps, global_episodes, states,
+                                       deaths, run_name))
+
+
+def load_model(path: str | os.PathLike, hidden: int = 32, n_obs: int = 6,
+               n_actions: int = 5) -> ActorCritic:
+    """An ActorCritic from model.pt or checkpoint.pt (weights_only loading)."""
+    obj = torch.load(path, map_location="cpu", weights_only=True)
+    state = obj["model"] if isinstance(obj, dict) and "model" in obj and "version" in obj else obj
+    model = ActorCritic(n_obs, n_actions, hidden)
+    model.load_state_dict(state)
+    return model

@@ -1,0 +1,154 @@
+"""Greedy evaluation of a trained agent (article Section 3.2.2) and its comparison with the
+baselines.
+
+The agent takes the most probable action of its policy at every step. Scenarios: the article's
+Table 4 (wood, PSD 21/17/62 %, start 1.8 m/s; paper, PSD 43/5/52 %, start 1.0 m/s) and seeded
+random ones whose PSDs are held out from training (:func:`random_scenarios`).
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from afrlift.control.baselines import SearchResult, SweepResult
+from afrlift.control.context import MATERIALS, DirichletContexts, ElevatorContext
+from afrlift.control.net import ActorCritic
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One evaluation episode's start: a context and a start speed [m/s]."""
+
+    name: str
+    context: ElevatorContext
+    start_speed: float
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "context": self.context.to_dict(), "start_speed": self.start_speed}
+
+
+def table4_scenarios(infeed_rate: float = 0.5) -> list[Scenario]:
+    """The article's Table 4 test cases."""
+    return [Scenario("table4_wood", ElevatorContext("wood", (0.21, 0.17, 0.62), infeed_rate), 1.8),
+            Scenario("table4_paper", ElevatorContext("paper", (0.43, 0.05, 0.52), infeed_rate), 1.0)]
+
+
+def random_scenarios(n: int = 20, seed: int = 0, exclude_psds: Sequence[Sequence[float]] = (),
+                     materials: Sequence[str] = MATERIALS, speeds: Sequence[float] | None = None,
+                     min_distance: float = 0.05, resolution: float = 0.01,
+                     infeed_rate: float = 0.5) -> list[Scenario]:
+    """``n`` seeded scenarios: material uniform, PSD from a flat Dirichlet on a ``resolution``
+    grid at least ``min_distance`` (largest fraction difference) from every PSD in
+    ``exclude_psds`` (the training PSDs), start speed uniform over ``speeds`` (default: the
+    0.05 m/s grid over 0.5-2.0 m/s)."""
+    if not isinstance(n, int) or n < 1:
+        raise ValueError(f"n = {n!r} must be an integer >= 1")
+    rng = np.random.default_rng(seed)
+    sampler = DirichletContexts(materials=tuple(materials), resolution=resolution,
+                                infeed_rate=infeed_rate,
+                                exclude=tuple(tuple(float(v) for v in p) for p in exclude_psds),
+                                min_distance=min_distance)
+    grid = np.round(np.arange(0.5, 2.0 + 1e-9, 0.05), 6) if speeds is None else np.asarray(speeds)
+    out = []
+    for k in range(n):
+        ctx = sampler.sample(rng)
+        out.append(Scenario(f"random_{k:02d}", ctx, float(grid[int(rng.integers(len(grid)))])))
+    return out
+
+
+@dataclass
+class EpisodeTrace:
+    """One greedy episode. Arrays indexed by step, index 0 = the start state (before any action):
+    speeds [m/s], m_i, m_o [kg per bucket], outlet_share, share (window, outside red), reward
+    (nan at index 0), branch; ``actions`` has one entry fewer."""
+
+    scenario: Scenario
+    speeds: list[float] = field(default_factory=list)
+    m_i: list[float] = field(default_factory=list)
+    m_o: list[float] = field(default_factory=list)
+    outlet_share: list[float] = field(default_factory=list)
+    share: list[float] = field(default_factory=list)
+    reward: list[float] = field(default_factory=list)
+    branch: list[str] = field(default_factory=list)
+    actions: list[int] = field(default_factory=list)
+    record_keys: list[str] = field(default_factory=list)
+    success: bool = False
+
+    @property
+    def steps(self) -> int:
+        return len(self.actions)
+
+    @property
+    def final_speed(self) -> float:
+        return self.speeds[-1]
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["scenario"] = self.scenario.to_dict()
+        d["steps"] = self.steps
+        return d
+
+
+def _add(trace: EpisodeTrace, outcome, reward: float) -> None:
+    trace.speeds.append(outcome.speed)
+    trace.m_i.append(outcome.m_i)
+    trace.m_o.append(outcome.m_o)
+    trace.outlet_share.append(outcome.outlet_share)
+    trace.share.append(outcome.terms.share)
+    trace.reward.append(reward)
+    trace.branch.append(outcome.terms.branch)
+    trace.record_keys.append(outcome.record_key)
+
+
+def run_greedy(model: ActorCritic, env, scenario: Scenario, measure_start: bool = True) -> EpisodeTrace:
+    """Play one greedy episode of ``scenario`` in ``env`` (a BucketElevatorEnv, possibly
+    wrapped); the start state is measured too when ``measure_start`` (for Figs. 23/25)."""
+    base = env.unwrapped
+    obs, info = env.reset(options={"context": scenario.context, "speed": scenario.start_speed})
+    trace = EpisodeTrace(scenario)
+    if measure_start:
+        _add(trace, base.outcome(info["speed"]), float("nan"))
+    while True:
+        action = model.greedy(obs)
+        obs, reward, terminated, truncated, info = env.step(action)
+        trace.actions.append(action)
+        _add(trace, base.last, float(reward))
+        if terminated or truncated:
+            trace.success = bool(terminated)
+            return trace
+
+
+def evaluate(model: ActorCritic, env, scenarios: Sequence[Scenario]) -> list[EpisodeTrace]:
+    """Greedy traces of every scenario."""
+    model.eval()
+    return [run_greedy(model, env, sc) for sc in scenarios]
+
+
+def comparison_rows(traces: Sequence[EpisodeTrace], sweeps: Sequence[SweepResult],
+                    searches: Sequence[SearchResult] = (), agent_step: float = 0.1) -> list[dict]:
+    """One row per scenario: the agent's final speed and outlet share beside the sweep optimum
+    and the direct search; ``within_one_step`` when |final - optimum| <= ``agent_step`` [m/s]
+    (the smallest speed change of the action set)."""
+    if len(sweeps) != len(traces) or (searches and len(searches) != len(traces)):
+        raise ValueError(f"need one sweep (and search) per trace: {len(traces)} traces, "
+                         f"{len(sweeps)} sweeps, {len(searches)} searches")
+    rows = []
+    for k, (tr, sw) in enumerate(zip(traces, sweeps)):
+        row = {"scenario": tr.scenario.name, "material": tr.scenario.context.material,
+               "psd": "/".join(f"{100 * p:.0f}" for p in tr.scenario.context.psd),
+               "start_speed": tr.scenario.start_speed, "final_speed": tr.final_speed,
+               "agent_success": tr.success, "agent_steps": tr.steps,
+               "agent_outlet_share": tr.outlet_share[-1],
+               "agent_simulations": len(set(np.round(tr.speeds, 6))),
+               "sweep_optimum_speed": sw.optimum_speed, "sweep_optimum_share": sw.optimum_share,
+               "sweep_simulations": sw.n_simulations,
+               "abs_error_speed": abs(tr.final_speed - sw.optimum_speed),
+               "within_one_step": abs(tr.final_speed - sw.optimum_speed) <= agent_step + 1e-9}
+        if searches:
+            se = searches[k]
+            row.update(search_speed=se.best_speed, search_share=se.best_share,
+                       search_success=se.success, search_simulations=se.n_simulations)
+        rows.append(row)
+    return rows

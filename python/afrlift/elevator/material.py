@@ -1,0 +1,94 @@
+"""MaterialConfig: the contact parameters of one bulk material (LIGGGHTS' meaning, SI units).
+
+One file means the same thing here as in a LIGGGHTS script (``gran model hertz tangential
+history rolling_friction cdt|epsd2 cohesion sjkr``). Particle–wall values are the pair
+properties of this material against the steel of buckets, casing, hood and chute.
+No code path looks at ``name``: it only labels records and frames.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+from afrlift.elevator._validate import check_choice, check_range, from_mapping
+
+_OWNER = "MaterialConfig"
+
+
+@dataclass(frozen=True)
+class MaterialConfig:
+    """Particle material and its pair properties with the steel walls.
+
+    Young's modulus is a DEM-soft value (as in DEM practice and the LIGGGHTS comparison case),
+    chosen so the Rayleigh step of the smallest sphere (r = 5 mm) is ~3e-4 s.
+    """
+
+    name: str = "wood"
+    young: float = 5.0e6
+    """Young's modulus Y [Pa]."""
+    poisson: float = 0.3
+    """Poisson ratio nu [-]."""
+    density: float = 600.0
+    """Particle (solid) density [kg/m^3]."""
+    restitution: float = 0.4
+    """Particle–particle coefficient of restitution e [-]."""
+    friction: float = 0.5
+    """Particle–particle sliding friction mu [-]."""
+    rolling_friction: float = 0.2
+    """Particle–particle rolling friction mu_r [-] (stands in for non-spherical shape)."""
+    rolling_model: str = "cdt"
+    """``cdt`` or ``epsd2`` (LIGGGHTS rolling_friction models)."""
+    cohesion: float = 0.0
+    """SJKR cohesion energy density k [J/m^3] particle–particle."""
+    wall_restitution: float = 0.4
+    """Restitution against steel [-]."""
+    wall_friction: float = 0.4
+    """Sliding friction against steel [-]."""
+    wall_rolling_friction: float = 0.1
+    """Rolling friction against steel [-]."""
+    wall_cohesion: float = 0.0
+    """SJKR cohesion energy density against steel [J/m^3]."""
+    bulk_density: float = 360.0
+    """Poured bulk density [kg/m^3]: converts the feed velocity to a mass flow and the bucket
+    volume to a capacity mass."""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"{_OWNER}.name = {self.name!r} must be a non-empty string")
+        check_range(_OWNER, "young", self.young, 1e4, 1e12)
+        check_range(_OWNER, "poisson", self.poisson, 0.0, 0.5, hi_open=True)
+        check_range(_OWNER, "density", self.density, 1.0, 2e4)
+        for k in ("restitution", "wall_restitution"):
+            check_range(_OWNER, k, getattr(self, k), 0.01, 1.0)
+        for k in ("friction", "wall_friction"):
+            check_range(_OWNER, k, getattr(self, k), 0.0, 10.0)
+        for k in ("rolling_friction", "wall_rolling_friction"):
+            check_range(_OWNER, k, getattr(self, k), 0.0, 10.0)
+        for k in ("cohesion", "wall_cohesion"):
+            check_range(_OWNER, k, getattr(self, k), 0.0, 1e8)
+        check_choice(_OWNER, "rolling_model", self.rolling_model, ("cdt", "epsd2"))
+        check_range(_OWNER, "bulk_density", self.bulk_density, 0.1, self.density)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "MaterialConfig":
+        return from_mapping(cls, dict(d), _OWNER)
+
+
+@dataclass(frozen=True)
+class WallConfig:
+    """The steel of buckets, casing, hood and chute. Same soft modulus as the particles so the
+    wall contact does not set a smaller time step than the particle contact."""
+
+    young: float = 5.0e6
+    """Young's modulus [Pa]."""
+    poisson: float = 0.3
+    """Poisson ratio [-]."""
+    density: float = 7800.0
+    """Density [kg/m^3] (enters nothing for a prescribed-motion wall but the type table)."""
+
+    def __post_init__(self) -> None:
+        check_range("WallConfig", "young", self.young, 1e4, 1e12)
+        check_range("WallConfig", "poisson", self.poisson, 0.0, 0.5, hi_open=True)
+        check_range("WallConfig", "density", self.density, 1.0, 2e4)

@@ -1,0 +1,254 @@
+"""One measurement at one belt speed (article Section 2.2.1): simulate, account, take frames.
+
+``head`` mode (default): every measured bucket enters ``head_entry`` below the pulley centre
+already filled with fill = min(capacity, m_dot * pitch / v) from a settled fill (cached);
+``full`` mode: the buckets are filled at the boot by the feed and ride the whole elevator.
+Either way m_i is what a bucket holds as it passes the head entry, and its material is
+followed to the chute (m_o), back down the casing (fall-back) or to the hood.
+"""
+from __future__ import annotations
+
+import math
+import pathlib
+import time as _time
+
+import numpy as np
+
+from afrlift.elevator import geometry as geo
+from afrlift.elevator import theory
+from afrlift.elevator.fill import cached_fill
+from afrlift.elevator.frames import WindowFrame
+from afrlift.elevator.record import RunRecord
+from afrlift.elevator.request import MeasurementRequest
+from afrlift.elevator.scene import build_scene, domain, entry_arc_length, time_step
+from afrlift.elevator.scene_config import SceneConfig
+from afrlift.elevator.tracking import FateTracker
+
+
+def mass_flow_simulated(req: MeasurementRequest) -> float:
+    """Feed mass flow [kg/s] into the simulated width (the slice's share of the full width)."""
+    sc = req.scene
+    full = req.infeed.mass_flow(sc.feed_opening * sc.bucket_width, req.material.bulk_density)
+    return full * sc.width / sc.bucket_width
+
+
+def fill_mass(req: MeasurementRequest) -> float:
+    """Requested mass per bucket [kg]: min(capacity * bulk density, m_dot * pitch / v)."""
+    sc = req.scene
+    cap = geo.BucketProfile.from_scene(sc).capacity(sc.width) * req.material.bulk_density
+    return min(cap, mass_flow_simulated(req) * sc.pitch / req.speed)
+
+
+def waiting_time(scene: SceneConfig, v_from: float, v_to: float) -> float:
+    """Dynamic waiting time [s] after a speed change v_from -> v_to: the ramp at the belt's
+    acceleration, then the ride of a bucket filled at v_to from the feed to the head."""
+    ramp = abs(v_to - v_from) / scene.acceleration
+    ride = (scene.elevator_height - scene.feed_height) / v_to
+    return ramp + ride
+
+
+def _frame(atoms: dict, window, material: str, bucket: int, phase: float, t: float) -> WindowFrame:
+    x = atoms["x"]
+    m = ((x[:, 0] >= window.x_min) & (x[:, 0] <= window.x_max)
+         & (x[:, 2] >= window.z_min) & (x[:, 2] <= window.z_max))
+    u, w = window.to_window(x[m, 0], x[m, 2])
+    return WindowFrame(u=u, w=w, depth=x[m, 1].copy(), radius=atoms["radius"][m].copy(),
+                       vu=atoms["v"][m, 0].copy(), vw=atoms["v"][m, 2].copy(), material=material,
+                       bucket=bucket, phase=float(phase), time=float(t))
+
+
+def run_measurement(req: MeasurementRequest, cache_dir=None, vtk_prefix=None,
+                    vtk_interval: float = 0.02) -> RunRecord:
+    """Simulate one measurement and return its :class:`RunRecord` (not stored).
+
+    ``cache_dir``: where settled fills are cached (default: a ``fills`` folder in the
+    current directory). ``vtk_prefix``: if given, write a VTK time series every
+    ``vtk_interval`` s of simulated time.
+    """
+    from afrlift.dem import Simulation
+
+    t_wall = _time.perf_counter()
+    sc, mat, psd, run, v = req.scene, req.material, req.psd, req.run, req.speed
+    cache_dir = pathlib.Path(cache_dir) if cache_dir is not None else pathlib.Path("fills")
+    dt = time_step(mat, psd, run.dt_fraction)
+    lo, hi = domain(sc, psd)
+    window = geo.window_geometry(sc)
+    n_meas = sc.buckets_measured
+    extra: dict = {"dt": dt, "pole_distance": theory.pole_distance(v, sc.pulley_radius),
+                   "regime": theory.discharge_regime(v, sc.pulley_radius, sc.bucket_projection),
+                   "capacity_litres": geo.BucketProfile.from_scene(sc).capacity_litres(sc.width),
+                   "mass_flow_kg_s": mass_flow_simulated(req), "requested_fill_kg": fill_mass(req),
+                   "waiting_time_from_rest_s": waiting_time(sc, 0.0, v), "mode": sc.mode}
+
+    fills = []
+    if sc.mode == "head":  # one settled fill per measured bucket (seeded), cached
+        for i in range(n_meas):
+            f, computed = cached_fill(cache_dir, sc, mat, psd, fill_mass(req),
+                                      req.seed * 1000 + i, dt, run.threads)
+            fills.append(f)
+        extra["fill_particles"] = [len(f) for f in fills]
+
+    with Simulation(dt=dt, gravity=(0, 0, -theory.G), domain=(lo, hi),
+                    periodic=(False, sc.slice, False), threads=run.threads) as sim:
+        scene = build_scene(sim, sc, mat, psd, v)
+        prof, path, lay = scene.profile, scene.path, scene.layout
+        s_entry = entry_arc_length(sc)
+        low = sc.elevator_height if sc.mode == "full" else sc.lower_loop
+        s_fb = low + math.pi * sc.pulley_radius - sc.fallback_level + sc.bucket_depth
+        tracker = FateTracker(lay, n_meas, sc.fallback_level)
+
+        # which bucket meshes are measured, and when each passes the head entry
+        if sc.mode == "head":
+            measured = list(range(n_meas))
+        else:
+            s_feed = sc.feed_height
+            k_min = int(math.ceil((s_entry - s_feed + sc.pitch) / sc.pitch)) + 1
+            measured = list(range(k_min, k_min + n_meas))
+        t_entry = [((s_entry - scene.bucket_s0[k]) % path.length) / v for k in measured]
+
+        events: list[tuple[float, int, str, int, float]] = []  # (time, order, kind, bucket, phase)
+        for i, k in enumerate(measured):
+            events.append((t_entry[i], 0, "enter", i, 0.0))
+            for j in range(run.frames_per_bucket):
+                ph = (j + 0.5) / run.frames_per_bucket
+                th = math.radians(run.discharge_start + ph * (run.discharge_end - run.discharge_start))
+                s_th = low + (th + math.pi / 2) * sc.pulley_radius
+                events.append((t_entry[i] + (s_th - s_entry) / v, 2, "frame", i, ph))
+        t_end = min(run.max_time, t_entry[-1] + (s_fb - s_entry) / v + run.flight_margin)
+        events.sort()
+
+        feed_next = 0.0
+        fed: dict[int, float] = {}
+        release = {i: [math.nan, math.nan] for i in range(n_meas)}
+        frames: list[WindowFrame] = []
+        psteps = 0.0
+        probe = max(1, int(round(run.probe_interval / dt)))
+        vtk_every = max(1, int(round(vtk_interval / dt))) if vtk_prefix else 0
+        vtk_k = 0
+        ev = 0
+        entered = 0
+
+        def bucket_local(i, x):
+            p, t, n = scene.bucket_frame(measured[i])
+            return geo.world_to_local(x[:, 0], x[:, 2], p, t, n), p
+
+        while sim.time < t_end - 0.5 * dt:
+            # events due now
+            while ev < len(events) and events[ev][0] <= sim.time + 0.5 * dt:
+                _, _, kind, i, ph = events[ev]
+                ev += 1
+                if kind == "enter" and sc.mode == "head":
+                    p, t, n = scene.bucket_frame(measured[i])
+                    fill = fills[i]
+                    y = fill.y.copy()
+                    xx, zz = geo.local_to_world(fill.a, fill.n, p, t, n)
+                    x3 = np.column_stack([xx, y, zz])
+                    _, speed_now = sim.belt_state(scene.belt)
+                    vel = np.tile([speed_now * t[0], 0.0, speed_now * t[1]], (len(fill), 1))
+                    ids = sim.add_particles(x3, fill.radius, material=scene.particle_type,
+                                            v=vel, tag=i + 1)
+                    tracker.assign(ids, i, fill.mass, x3)
+                    entered += 1
+                elif kind == "enter":  # full mode: weigh what the bucket holds at the entry
+                    at = sim.extract_atoms()
+                    (a, nn), _ = bucket_local(i, at["x"])
+                    inside = prof.contains(a, nn, margin=-0.5 * at["radius"])
+                    inside &= (at["x"][:, 1] >= -1) & (at["x"][:, 1] <= sc.width + 1)
+                    tracker.assign(at["id"][inside], i, at["mass"][inside], at["x"][inside])
+                    entered += 1
+                elif kind == "frame":
+                    frames.append(_frame(sim.extract_atoms(), window, mat.name, i, ph, sim.time))
+            # full mode feed: batches into each bucket as its mouth passes the feed
+            if sc.mode == "full" and sim.time >= feed_next - 0.5 * dt:
+                feed_next = sim.time + run.feed_interval
+                _feed(sim, scene, req, fed, dt)
+            n_next = min(e[0] for e in events[ev:]) if ev < len(events) else t_end
+            if sc.mode == "full":
+                n_next = min(n_next, feed_next)
+            n_steps = max(1, min(probe, int(round((n_next - sim.time) / dt))))
+            natoms = sim.get_natoms()
+            sim.step(n_steps)
+            psteps += natoms * n_steps
+            if vtk_every and int(round(sim.time / dt)) // vtk_every > vtk_k:
+                vtk_k = int(round(sim.time / dt)) // vtk_every
+                sim.write_vtk(f"{vtk_prefix}_{vtk_k:05d}")
+            atoms = sim.extract_atoms()
+            tracker.observe(atoms, sim.time)
+            _release_angles(scene, measured, tracker, atoms, release, prof)
+            if entered == n_meas and ev >= len(events) and tracker.n_open == 0:
+                break
+        per = tracker.per_bucket()
+        if sc.mode == "head":
+            extra["sink_check"] = {
+                "chute": {str(k): float(m) for k, m in sim.sink_masses(scene.chute_sink).items()},
+                "fallback": {str(k): float(m) for k, m in
+                             sim.sink_masses(scene.fallback_sink).items()}}
+        sim_time = float(sim.time)
+    extra["residual_mass"] = per["residual"].tolist()
+    extra["release_angle_deg"] = [r[0] for r in release.values()]
+    extra["half_release_angle_deg"] = [r[1] for r in release.values()]
+    return RunRecord(speed=float(v), inlet_mass=per["inlet"], outlet_mass=per["outlet"],
+                     fallback_mass=per["fallback"], hood_mass=per["hood"], frames=frames,
+                     window=window, config=req.to_dict(), key=req.key(), sim_time=sim_time,
+                     wall_seconds=_time.perf_counter() - t_wall, particle_steps=psteps,
+                     extra=extra)
+
+
+def _release_angles(scene, measured, tracker, atoms, release, prof) -> None:
+    """Record, per bucket, the bucket angle [deg] when 2 % and 50 % of its mass have left it."""
+    if tracker.ids.size == 0:
+        return
+    order = np.argsort(atoms["id"])
+    sid = atoms["id"][order]
+    for i, rel in release.items():
+        if not math.isnan(rel[1]):
+            continue
+        sel = tracker.bucket == i
+        if not sel.any():
+            continue
+        ids, mass = tracker.ids[sel], tracker.mass[sel]
+        pos = np.minimum(np.searchsorted(sid, ids), max(sid.size - 1, 0))
+        present = sid[pos] == ids if sid.size else np.zeros(ids.size, bool)
+        x = atoms["x"][order[pos[present]]]
+        r = atoms["radius"][order[pos[present]]]
+        p, t, n = scene.bucket_frame(measured[i])
+        a, nn = geo.world_to_local(x[:, 0], x[:, 2], p, t, n)
+        held = mass[present][prof.contains(a, nn, margin=-(r + 0.01))].sum()
+        left = 1.0 - held / mass.sum()
+        ang = math.degrees(math.atan2(p[0], p[1]))
+        if math.isnan(rel[0]) and left >= 0.02:
+            rel[0] = ang
+        if left >= 0.5:
+            rel[1] = ang
+
+
+def _feed(sim, scene, req: MeasurementRequest, fed: dict, dt: float) -> None:
+    """Full mode: pour feed into the mouth of each bucket passing the feed level, up to
+    m_dot * pitch / v per bucket (what the feed delivers while one bucket passes)."""
+    sc = req.scene
+    target = fill_mass(req)
+    z_feed = -sc.elevator_height + sc.feed_height
+    prof = scene.profile
+    for k in range(len(scene.bucket_meshes)):
+        p, t, n = scene.bucket_frame(k)
+        if t[1] < 0.99:  # only buckets on the up-leg
+            continue
+        z_top = p[1] + prof.depth / 2
+        if not (z_feed - 0.5 * sc.pitch <= z_top <= z_feed):
+            continue
+        have = fed.get(k, 0.0)
+        if have >= target * 0.999:
+            continue
+        x_in, x_out = -sc.pulley_radius - 0.004, -sc.pulley_radius - prof.projection + 0.004
+        h = min(sc.pitch - prof.depth - 0.01, 0.12)
+        ylo, yhi = (0.0, sc.width) if sc.slice else (0.004, sc.width - 0.004)
+        _, speed = sim.belt_state(scene.belt)
+        before = sim.get_natoms()
+        sim.insert_box((x_out, ylo, z_top + 0.004), (x_in, yhi, z_top + h),
+                       radii=list(req.psd.radii), fractions=list(req.psd.fractions),
+                       material=scene.particle_type, mass=target - have,
+                       mass_fractions=(req.psd.basis == "mass"), tag=0,
+                       seed=req.seed * 1000 + k + int(sim.time * 1000), v=(0.0, 0.0, speed))
+        at = sim.extract_atoms()
+        added = at["mass"][np.argsort(at["id"])][before:].sum() if sim.get_natoms() > before else 0.0
+        fed[k] = have + float(added)

@@ -1,0 +1,100 @@
+"""MeasurementRequest: everything that determines one run record, and its stable key."""
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass, field
+
+from afrlift.elevator._validate import check_int, check_range, from_mapping
+from afrlift.elevator.infeed import Infeed
+from afrlift.elevator.material import MaterialConfig
+from afrlift.elevator.psd import PSD
+from afrlift.elevator.scene_config import SceneConfig
+
+CODE_VERSION = "elevator-1"
+"""Bump when a change to the scene, the measurement or the DEM changes what a request yields."""
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """Numerical settings of a measurement (part of the key: they change the result)."""
+
+    dt_fraction: float = 0.12
+    """DEM step as a fraction of the Rayleigh time of the smallest sphere [-]."""
+    threads: int = 1
+    """OpenMP threads of the DEM core (1 by default: on a shared, busy machine OpenMP threads
+    wait on each other and run slower than one)."""
+    probe_interval: float = 0.004
+    """Seconds between samples of particle positions for the fate bookkeeping [s]."""
+    frames_per_bucket: int = 4
+    """Window frames taken at fixed phases of each bucket's discharge."""
+    discharge_start: float = -60.0
+    """Bucket angle [deg from the top] where the discharge phase 0 is."""
+    discharge_end: float = 150.0
+    """Bucket angle [deg from the top] where the discharge phase 1 is."""
+    flight_margin: float = 0.6
+    """Seconds simulated after the last bucket passed the fall-back level [s]."""
+    max_time: float = 30.0
+    """Hard cap of simulated time [s]."""
+    feed_interval: float = 0.05
+    """Full mode: seconds between feed batches into a passing bucket [s]."""
+
+    def __post_init__(self) -> None:
+        o = "RunConfig"
+        check_range(o, "dt_fraction", self.dt_fraction, 0.005, 0.3)
+        check_int(o, "threads", self.threads, 1, 256)
+        check_range(o, "probe_interval", self.probe_interval, 1e-4, 0.05)
+        check_int(o, "frames_per_bucket", self.frames_per_bucket, 0, 100)
+        check_range(o, "discharge_start", self.discharge_start, -90.0, 180.0)
+        check_range(o, "discharge_end", self.discharge_end, self.discharge_start, 270.0, lo_open=True)
+        check_range(o, "flight_margin", self.flight_margin, 0.0, 10.0)
+        check_range(o, "max_time", self.max_time, 0.1, 1000.0)
+        check_range(o, "feed_interval", self.feed_interval, 0.001, 1.0)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "RunConfig":
+        return from_mapping(cls, dict(d), "RunConfig")
+
+
+@dataclass(frozen=True)
+class MeasurementRequest:
+    """One measurement: a belt speed [m/s] in a scene with a material, PSD and infeed."""
+
+    scene: SceneConfig = field(default_factory=SceneConfig)
+    material: MaterialConfig = field(default_factory=MaterialConfig)
+    psd: PSD = field(default_factory=PSD)
+    infeed: Infeed = field(default_factory=Infeed)
+    speed: float = 1.0
+    seed: int = 0
+    run: RunConfig = field(default_factory=RunConfig)
+
+    def __post_init__(self) -> None:
+        check_range("MeasurementRequest", "speed", self.speed, 0.1, 5.0)
+        check_int("MeasurementRequest", "seed", self.seed, 0, 2 ** 31 - 1)
+        if 4.0 * max(self.psd.radii) + 0.01 > self.scene.width and self.scene.slice:
+            raise ValueError(f"SceneConfig.slice_width = {self.scene.slice_width!r} is too narrow "
+                             f"for spheres of radius {max(self.psd.radii)} m; allowed: >= "
+                             f"{4 * max(self.psd.radii) + 0.01} m")
+
+    def to_dict(self) -> dict:
+        return {"scene": self.scene.to_dict(), "material": self.material.to_dict(),
+                "psd": self.psd.to_dict(), "infeed": self.infeed.to_dict(),
+                "speed": float(self.speed), "seed": int(self.seed), "run": asdict(self.run)}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "MeasurementRequest":
+        return cls(scene=SceneConfig.from_dict(d["scene"]),
+                   material=MaterialConfig.from_dict(d["material"]), psd=PSD.from_dict(d["psd"]),
+                   infeed=Infeed.from_dict(d["infeed"]), speed=float(d["speed"]),
+                   seed=int(d["seed"]), run=RunConfig.from_dict(d.get("run", {})))
+
+    def with_speed(self, speed: float) -> "MeasurementRequest":
+        import dataclasses
+        return dataclasses.replace(self, speed=float(speed))
+
+    def key(self) -> str:
+        """Stable hash of the request and the code version (hex, 32 characters)."""
+        from afrlift import __version__
+        payload = {"request": self.to_dict(), "code": CODE_VERSION, "afrlift": __version__}
+        text = json.dumps(payload, sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode("utf-8")).hexdigest()[:32]

@@ -1,0 +1,149 @@
+"""SceneConfig: the geometry of the elevator head (and, in ``full`` mode, the whole elevator).
+
+Coordinates (metres): x horizontal toward the discharge chute, y across the bucket width,
+z up; the head pulley's centre is the origin. Buckets rise on the up-leg (x < 0), pass over
+the head pulley clockwise seen from the camera (-y looking toward +y), and descend on the
+down-leg (x > 0); the chute lip stands beside the down-leg.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+from afrlift.elevator._validate import check_choice, check_int, check_range, from_mapping
+
+_OWNER = "SceneConfig"
+
+
+@dataclass(frozen=True)
+class SceneConfig:
+    """Everything geometric about the elevator and how one measurement is run."""
+
+    mode: str = "head"
+    """``head`` (buckets enter just below the head already filled) or ``full`` (an infeed chute on
+    the up-leg above the boot fills them)."""
+    slice: bool = True
+    """True: a periodic slice of ``slice_width`` across y; False: the full bucket width with
+    front (plexiglass side, y = 0) and back walls."""
+    slice_width: float = 0.13
+    """Width of the periodic slice [m]; at least two diameters of the largest sphere."""
+    bucket_width: float = 0.30
+    """Full width of the buckets across y [m]."""
+    pulley_radius: float = 0.25
+    """Head pulley radius R_p [m]: the belt runs at this radius; omega = v / R_p."""
+    bucket_projection: float = 0.14
+    """How far the bucket lip stands out from the belt, P [m]."""
+    bucket_depth: float = 0.16
+    """Length of the bucket's back plate along the belt, D [m]."""
+    bucket_bottom: float = 0.06
+    """How far the bucket's bottom plate stands out from the belt [m] (< projection)."""
+    front_lip_angle: float = 55.0
+    """Angle of the front plate above the horizontal on the up-leg [deg]; the lip must stay
+    below the top of the back plate."""
+    pitch: float = 0.30
+    """Bucket spacing along the belt [m]."""
+    belt_plate: float = 0.075
+    """Length of the rigid plates the belt surface is made of [m] (chords on the pulley)."""
+    acceleration: float = 1.0
+    """Belt acceleration for speed changes [m/s^2]."""
+    casing_clearance: float = 0.05
+    """Gap between the up-leg bucket lips and the back wall of the casing [m]."""
+    lip_clearance: float = 0.02
+    """Gap between the down-leg bucket lips and the chute lip [m] (x_lip = R_p + P + gap)."""
+    lip_height: float = -0.30
+    """Height of the chute lip relative to the pulley centre [m]."""
+    chute_width: float = 0.35
+    """Horizontal opening of the chute from the lip to the hood's front wall [m]."""
+    hood_clearance: float = 0.08
+    """Gap between the bucket lip circle and the hood roof [m]."""
+    fallback_level: float = -0.70
+    """Top of the fall-back sink in the casing, relative to the pulley centre [m]."""
+    chute_sink_drop: float = 0.10
+    """The chute sink begins this far below the lip [m]."""
+    head_entry: float = 0.05
+    """Head mode: buckets receive their fill this far below the pulley centre on the up-leg [m]."""
+    lower_loop: float = 1.00
+    """Head mode: length of the straight legs below the pulley centre before the belt turns
+    around a virtual boot pulley [m]."""
+    elevator_height: float = 1.5
+    """Full mode: boot-to-head pulley centre distance [m]."""
+    feed_height: float = 0.35
+    """Full mode: height of the feed chute mouth above the boot pulley centre [m]."""
+    feed_opening: float = 0.05
+    """Length of the feed opening across the stream (x) [m]; its area is this times
+    ``bucket_width``. The feed velocity times area times bulk density is the mass flow."""
+    window: tuple[float, float, float, float] = (0.05, 0.80, -0.55, 0.40)
+    """Plexiglass window (x_min, x_max, z_min, z_max) on the front wall [m]."""
+    reward_height: float = 0.30
+    """Height of the reward window above and below the chute lip [m]."""
+    reward_reach: float = 0.25
+    """Horizontal reach of the reward window each side of the chute lip [m]."""
+    buckets_measured: int = 3
+    """Buckets measured per record (article: 5)."""
+    air_density: float = 1.2
+    """Air density [kg/m^3] for sphere drag (0 switches drag off)."""
+    air_viscosity: float = 1.8e-5
+    """Air dynamic viscosity [Pa s]."""
+
+    def __post_init__(self) -> None:
+        o = _OWNER
+        check_choice(o, "mode", self.mode, ("head", "full"))
+        if not isinstance(self.slice, bool):
+            raise ValueError(f"{o}.slice = {self.slice!r} must be true or false")
+        check_range(o, "slice_width", self.slice_width, 0.125, 5.0)
+        check_range(o, "bucket_width", self.bucket_width, 0.12, 5.0)
+        check_range(o, "pulley_radius", self.pulley_radius, 0.05, 3.0)
+        check_range(o, "bucket_projection", self.bucket_projection, 0.03, 1.0)
+        check_range(o, "bucket_depth", self.bucket_depth, 0.03, 1.0)
+        check_range(o, "bucket_bottom", self.bucket_bottom, 0.0, self.bucket_projection, hi_open=True)
+        hi_angle = math.degrees(math.atan2(self.bucket_depth,
+                                           self.bucket_projection - self.bucket_bottom))
+        check_range(o, "front_lip_angle", self.front_lip_angle, 10.0, hi_angle, hi_open=True)
+        check_range(o, "pitch", self.pitch, 1.2 * self.bucket_depth, 5.0)
+        check_range(o, "belt_plate", self.belt_plate, 0.01, self.pitch)
+        check_range(o, "acceleration", self.acceleration, 0.01, 100.0)
+        check_range(o, "casing_clearance", self.casing_clearance, 0.01, 1.0)
+        check_range(o, "lip_clearance", self.lip_clearance, 0.01, 1.0)
+        check_range(o, "lip_height", self.lip_height, -3.0, self.pulley_radius)
+        check_range(o, "chute_width", self.chute_width, 0.05, 5.0)
+        check_range(o, "hood_clearance", self.hood_clearance, 0.02, 3.0)
+        check_range(o, "fallback_level", self.fallback_level, -10.0, self.lip_height - 0.05)
+        check_range(o, "chute_sink_drop", self.chute_sink_drop, 0.02, 2.0)
+        check_range(o, "head_entry", self.head_entry, 0.0, 2.0)
+        check_range(o, "lower_loop", self.lower_loop, -self.fallback_level + 0.1, 20.0)
+        check_range(o, "elevator_height", self.elevator_height, 2 * self.pulley_radius + 0.5, 100.0)
+        check_range(o, "feed_height", self.feed_height, 0.0, self.elevator_height - 0.5)
+        check_range(o, "feed_opening", self.feed_opening, 0.005, 2.0)
+        if len(self.window) != 4:
+            raise ValueError(f"{o}.window = {self.window!r} must be (x_min, x_max, z_min, z_max)")
+        object.__setattr__(self, "window", tuple(float(v) for v in self.window))
+        x0, x1, z0, z1 = self.window
+        if not (x1 > x0 and z1 > z0):
+            raise ValueError(f"{o}.window = {self.window!r} must have x_max > x_min and z_max > z_min")
+        check_range(o, "reward_height", self.reward_height, 0.01, 5.0)
+        check_range(o, "reward_reach", self.reward_reach, 0.01, 5.0)
+        check_int(o, "buckets_measured", self.buckets_measured, 1, 50)
+        check_range(o, "air_density", self.air_density, 0.0, 10.0)
+        check_range(o, "air_viscosity", self.air_viscosity, 1e-7, 1e-2)
+
+    @property
+    def width(self) -> float:
+        """Simulated width across y [m]."""
+        return self.slice_width if self.slice else self.bucket_width
+
+    @property
+    def lip_radius(self) -> float:
+        """Radius of the bucket lip circle around the pulley centre [m]."""
+        return self.pulley_radius + self.bucket_projection
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["window"] = list(self.window)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "SceneConfig":
+        d = dict(d)
+        if "window" in d:
+            d["window"] = tuple(d["window"])
+        return from_mapping(cls, d, _OWNER)

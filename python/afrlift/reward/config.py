@@ -1,0 +1,111 @@
+"""RewardConfig: every constant of the reward (article Section 2.2.4, Eq. 1) in one frozen record.
+
+Validated when built: a bad value raises ``ValueError`` naming the key, the value and the
+allowed range, so a Hydra config with a typo fails at start-up, not in the middle of training.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields
+
+
+def _check_range(name: str, value: float, lo: float, hi: float, *, lo_open: bool = False,
+                 hi_open: bool = False) -> None:
+    """Raise ValueError unless lo <= value <= hi (bounds open where asked)."""
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    if ok:
+        ok = (value > lo if lo_open else value >= lo) and (value < hi if hi_open else value <= hi)
+    if not ok:
+        lb = "(" if lo_open else "["
+        rb = ")" if hi_open else "]"
+        raise ValueError(f"RewardConfig.{name} = {value!r} is outside the allowed range "
+                         f"{lb}{lo}, {hi}{rb}")
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    """Constants of the outlier removal and of Equation (1).
+
+    Equation (1), with ``share`` the fraction of white pixels in the reward window that lie
+    outside the red (fall-back) region and ``red = 1 - share``::
+
+        R = success_reward                                   if m_o >= success_ratio * m_i
+        R = penalty_offset + share                           elif red > red_threshold
+        R = base_offset + share_weight * share
+            + speed_weight * (1 - norm(v))                   otherwise
+
+    with ``norm(v) = (v - speed_min) / (speed_max - speed_min)`` clipped to [0, 1].
+    """
+
+    eps_px: float = 30.0
+    """DBSCAN radius [px] at the reference resolution (article: 30 at 496 x 320)."""
+    reference_width: int = 496
+    """Image width [px] at which ``eps_px`` holds."""
+    reference_height: int = 320
+    """Image height [px] at which ``eps_px`` holds."""
+    min_samples: int = 5
+    """DBSCAN core-point count (itself included); the article names only eps, so this is
+    scikit-learn's default. Not scaled with the resolution."""
+    remove_outliers: bool = True
+    """Remove DBSCAN noise pixels before counting (article: yes)."""
+    red_threshold: float = 0.30
+    """Penalty branch when more than this fraction of the window's material is in the red region."""
+    penalty_offset: float = -2.0
+    """Offset of the penalty branch."""
+    base_offset: float = -1.0
+    """Offset of the shaped branch."""
+    share_weight: float = 0.9
+    """Weight of the outside-red share in the shaped branch."""
+    speed_weight: float = 0.1
+    """Weight of (1 - normalised speed) in the shaped branch."""
+    success_reward: float = 2.0
+    """Reward when the outlet receives enough of the inlet mass (also ends the episode)."""
+    success_ratio: float = 0.95
+    """Success when m_o >= success_ratio * m_i."""
+    speed_min: float = 0.5
+    """Lowest belt speed [m/s], normalised to 0."""
+    speed_max: float = 2.0
+    """Highest belt speed [m/s], normalised to 1."""
+
+    def __post_init__(self) -> None:
+        _check_range("eps_px", self.eps_px, 0.0, 1e4, lo_open=True)
+        for name in ("reference_width", "reference_height", "min_samples"):
+            v = getattr(self, name)
+            if not isinstance(v, int) or isinstance(v, bool) or not 1 <= v <= 100_000:
+                raise ValueError(f"RewardConfig.{name} = {v!r} must be an integer in [1, 100000]")
+        if not isinstance(self.remove_outliers, bool):
+            raise ValueError(f"RewardConfig.remove_outliers = {self.remove_outliers!r} must be "
+                             f"true or false")
+        _check_range("red_threshold", self.red_threshold, 0.0, 1.0, hi_open=True)
+        for name in ("penalty_offset", "base_offset", "success_reward"):
+            _check_range(name, getattr(self, name), -100.0, 100.0)
+        _check_range("share_weight", self.share_weight, 0.0, 100.0)
+        _check_range("speed_weight", self.speed_weight, 0.0, 100.0)
+        _check_range("success_ratio", self.success_ratio, 0.0, 1.0, lo_open=True)
+        _check_range("speed_min", self.speed_min, 0.0, 100.0, lo_open=True)
+        _check_range("speed_max", self.speed_max, self.speed_min, 100.0, lo_open=True)
+
+    def eps_for(self, width: int, height: int) -> float:
+        """DBSCAN radius [px] for an image of width x height: ``eps_px`` scaled by the
+        geometric mean of the two resolution ratios."""
+        if width < 1 or height < 1:
+            raise ValueError(f"image size must be positive, got {width} x {height} px")
+        scale = math.sqrt((width / self.reference_width) * (height / self.reference_height))
+        return self.eps_px * scale
+
+    def normalised_speed(self, speed: float) -> float:
+        """Belt speed [m/s] mapped to [0, 1] over speed_min..speed_max (clipped)."""
+        v = (float(speed) - self.speed_min) / (self.speed_max - self.speed_min)
+        return min(1.0, max(0.0, v))
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "RewardConfig":
+        """Build from a mapping; an unknown key is an error that lists the known ones."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(d) - known)
+        if unknown:
+            raise ValueError(f"RewardConfig: unknown key(s) {unknown}; allowed keys are {sorted(known)}")
+        return cls(**dict(d))

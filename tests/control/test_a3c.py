@@ -1,0 +1,92 @@
+"""A3C across processes: learns a known problem, survives dead workers, resumes from checkpoints."""
+import json
+
+import pytest
+import torch
+from control_fixtures import CrashOnceFactory, DiscMasks, TableMeasure, contexts
+
+from afrlift.control import EnvFactory
+from afrlift.control.a3c import A3CConfig, A3CTrainer, load_model, transfer_gradients
+from afrlift.control.checkpoint import load_checkpoint
+from afrlift.control.evaluate import Scenario, evaluate
+from afrlift.control.logs import read_csv
+from afrlift.control.net import ActorCritic
+
+SMALL = dict(processes=2, checkpoint_every=2)
+FAST = dict(SMALL, start_method="fork")  # bookkeeping tests; the default 'spawn' is used below
+
+
+def factory(**kw):
+    return EnvFactory(TableMeasure(**kw), DiscMasks(), contexts())
+
+
+def test_transfer_gradients_copies_local_grads_to_shared_params():
+    local, shared = ActorCritic(), ActorCritic()
+    logits, value = local(torch.randn(3, 6))
+    (logits.sum() + value.sum()).backward()
+    transfer_gradients(local, shared)
+    for lp, sp in zip(local.parameters(), shared.parameters()):
+        torch.testing.assert_close(sp.grad, lp.grad)
+        assert sp.grad.data_ptr() != lp.grad.data_ptr()
+
+
+def test_checkpoint_resume_continues_the_episode_budget(tmp_path):
+    run = tmp_path / "run"
+    s1 = A3CTrainer(A3CConfig(episodes_per_process=3, seed=4, **FAST), factory(), run).train()
+    assert s1["episodes_done"] == [3, 3] and s1["episodes"] == 6
+    ck = load_checkpoint(run / "checkpoint.pt")  # weights_only load
+    assert ck["progress"]["episodes_done"] == [3, 3]
+    steps1 = s1["optimizer_steps"]
+    assert steps1 > 0
+    trainer = A3CTrainer(A3CConfig(episodes_per_process=5, seed=4, **FAST), factory(), run)
+    s2 = trainer.train(resume=True)
+    assert s2["episodes_done"] == [5, 5] and s2["episodes"] == 10
+    assert s2["optimizer_steps"] > steps1
+    rows = read_csv(run / "episodes.csv")
+    assert len(rows) == 10 and [int(r["global_episode"]) for r in rows] == list(range(1, 11))
+    assert {"loss_policy", "loss_value", "loss_total", "return"} <= set(rows[0])
+    steps = read_csv(run / "steps.csv")
+    assert len(steps) == s2["env_steps"] and any(r["loss_total"] for r in steps)
+    m = load_model(run / "model.pt")
+    for a, b in zip(m.parameters(), trainer.model.parameters()):
+        torch.testing.assert_close(a, b)
+    assert json.loads((run / "config.json").read_text())["a3c"]["episodes_per_process"] == 5
+
+
+def test_dead_worker_is_reported_and_replaced(tmp_path):
+    run = tmp_path / "run"
+    fac = CrashOnceFactory(factory(), str(tmp_path / "crashed"), after=3)
+    s = A3CTrainer(A3CConfig(episodes_per_process=4, seed=0, **FAST), fac, run).train()
+    assert s["worker_deaths"] == 1 and s["deaths_this_session"][0]["exitcode"] == 3
+    assert s["episodes_done"] == [4, 4]
+    events = [json.loads(line)["event"] for line in (run / "events.jsonl").read_text().splitlines()]
+    assert "worker_died" in events and "worker_replaced" in events
+
+
+@pytest.mark.slow
+def test_a3c_learns_a_known_optimum_and_greedy_evaluation_reaches_it(tmp_path):
+    # Hand-built outcome table (a test fixture, not a simulation): success band 0.85-1.15 m/s
+    # for "wood" and 1.35-1.65 m/s for "paper"; worse on both sides of it.
+    fac = factory(above=0.8)
+    cfg = A3CConfig(episodes_per_process=500, seed=2, lr=1e-3, **SMALL)
+    trainer = A3CTrainer(cfg, fac, tmp_path / "run")
+    trainer.train(resume=False)
+    env = fac()
+    starts = (0.5, 0.7, 1.25, 1.55, 1.8, 2.0)
+    scenarios = [Scenario(f"{c.material}_{v}", c, v) for c in contexts().contexts for v in starts]
+    traces = evaluate(trainer.model, env, scenarios)
+    failed = [(t.scenario.name, t.speeds) for t in traces if not t.success]
+    assert len(failed) <= 2, failed  # 12 scenarios; process interleaving is not deterministic
+    for t in traces:
+        if t.success:
+            lo = 0.85 if t.scenario.context.material == "wood" else 1.35
+            assert lo - 1e-9 <= t.final_speed <= lo + 0.3 + 1e-9
+
+
+def test_bad_config_names_the_key():
+    with pytest.raises(ValueError, match="processes = 0"):
+        A3CConfig(processes=0)
+    with pytest.raises(ValueError, match="start_method"):
+        A3CConfig(start_method="threads")
+    with pytest.raises(ValueError, match="gamma"):
+        A3CConfig(gamma=1.5)
