@@ -30,7 +30,11 @@ class BuildWithCMake(build_ext):
                                "-j", jobs])
         target = pathlib.Path(self.get_ext_fullpath(ext.name))
         target.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(build_dir / "libdem_core.so", target)
+        # Copy beside and rename: a process that has the old library mapped keeps its copy
+        # instead of crashing when the file under it is rewritten.
+        tmp = target.with_name(target.name + ".tmp")
+        shutil.copyfile(build_dir / "libdem_core.so", tmp)
+        os.replace(tmp, target)
         shutil.copyfile(ROOT / "dem_core" / "include" / "dem_core.h",
                         target.parent / "dem_core.h")
 
