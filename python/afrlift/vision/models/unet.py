@@ -1,0 +1,74 @@
+"""UNET (article Section 2.1.3, Figure 7): 4 downsampling and 4 upsampling blocks.
+
+Each block is two 3×3 convolutions, each followed by batch norm and ReLU (the convolutions have
+no bias: batch norm's shift makes it redundant). Down: block then 2×2 max pool. A bottleneck
+block at the lowest resolution. Up: a 2×2 transposed convolution halves the channels and doubles
+the size, the skip connection of the same level is concatenated, then a block. A 1×1
+convolution gives one logit per pixel. With ``width=64`` (64-128-256-512, bottleneck 1024) and
+3 input channels this is exactly Table 1's 31,037,633 trainable parameters.
+
+Input (N, in_channels, H, W) with H and W divisible by 2**depth; output logits (N, 1, H, W).
+"""
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from afrlift.vision._checks import check_range
+
+
+class DoubleConv(nn.Sequential):
+    """(3×3 conv, BN, ReLU) × 2: (N, c_in, H, W) -> (N, c_out, H, W)."""
+
+    def __init__(self, c_in: int, c_out: int) -> None:
+        super().__init__(
+            nn.Conv2d(c_in, c_out, 3, padding=1, bias=False), nn.BatchNorm2d(c_out), nn.ReLU(inplace=True),
+            nn.Conv2d(c_out, c_out, 3, padding=1, bias=False), nn.BatchNorm2d(c_out), nn.ReLU(inplace=True))
+
+
+class UNet(nn.Module):
+    """UNET with ``depth`` levels (4 in the article) of base width ``width`` (64 in the article).
+
+    Stores its constructor arguments (``config``) so a checkpoint can rebuild it."""
+
+    def __init__(self, in_channels: int = 3, width: int = 64, depth: int = 4, out_channels: int = 1) -> None:
+        super().__init__()
+        check_range("in_channels", in_channels, 1, 64, integer=True)
+        check_range("width", width, 1, 1024, integer=True)
+        check_range("depth", depth, 1, 8, integer=True)
+        check_range("out_channels", out_channels, 1, 64, integer=True)
+        self.config = {"in_channels": int(in_channels), "width": int(width), "depth": int(depth),
+                       "out_channels": int(out_channels)}
+        chans = [width * 2 ** k for k in range(depth)]
+        self.downs = nn.ModuleList()
+        c = in_channels
+        for ch in chans:
+            self.downs.append(DoubleConv(c, ch))
+            c = ch
+        self.pool = nn.MaxPool2d(2)
+        self.bottleneck = DoubleConv(chans[-1], chans[-1] * 2)
+        self.ups = nn.ModuleList()
+        self.up_blocks = nn.ModuleList()
+        for ch in reversed(chans):
+            self.ups.append(nn.ConvTranspose2d(ch * 2, ch, 2, stride=2))
+            self.up_blocks.append(DoubleConv(ch * 2, ch))
+        self.head = nn.Conv2d(chans[0], out_channels, 1)
+
+    @property
+    def stride(self) -> int:
+        """H and W of the input must be multiples of this."""
+        return 2 ** self.config["depth"]
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        s = self.stride
+        if x.shape[-1] % s or x.shape[-2] % s:
+            raise ValueError(f"UNet input H x W must be multiples of {s}, got {tuple(x.shape[-2:])}")
+        skips = []
+        for down in self.downs:
+            x = down(x)
+            skips.append(x)
+            x = self.pool(x)
+        x = self.bottleneck(x)
+        for up, block, skip in zip(self.ups, self.up_blocks, reversed(skips)):
+            x = block(torch.cat([skip, up(x)], dim=1))
+        return self.head(x)

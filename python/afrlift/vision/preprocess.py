@@ -1,0 +1,27 @@
+"""Table 1 preprocessing, shared by training and inference: a median filter (smooth transitions
+between particles and background, edges kept), then pixel values scaled to [0, 1]."""
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from afrlift.vision._checks import check_choice
+
+MEDIAN_KSIZES = (0, 1, 3, 5, 7)
+
+
+def preprocess(images: np.ndarray, median_ksize: int = 3) -> np.ndarray:
+    """uint8 RGB (H, W, 3) or (N, H, W, 3) -> float32 (3, H, W) or (N, 3, H, W) in [0, 1].
+
+    ``median_ksize``: aperture of the median filter in px (0 or 1: none)."""
+    check_choice("median_ksize", median_ksize, MEDIAN_KSIZES)
+    arr = np.asarray(images)
+    single = arr.ndim == 3
+    if single:
+        arr = arr[None]
+    if arr.ndim != 4 or arr.shape[-1] != 3 or arr.dtype != np.uint8:
+        raise ValueError(f"images must be uint8 (H, W, 3) or (N, H, W, 3), got {arr.dtype} {arr.shape}")
+    if median_ksize > 1:
+        arr = np.stack([cv2.medianBlur(np.ascontiguousarray(a), median_ksize) for a in arr])
+    out = arr.transpose(0, 3, 1, 2).astype(np.float32) / 255.0
+    return out[0] if single else np.ascontiguousarray(out)

@@ -1,0 +1,98 @@
+"""Segmenter: a trained checkpoint in, camera frames in, boolean material masks out.
+
+The frames get the same preprocessing the network was trained with (median filter, [0, 1]),
+are padded (reflect) up to a multiple of the network's stride and cropped back, and are run
+in batches. Frames of another size than the training size work (the UNET is fully
+convolutional, the TransUNET interpolates its positional embedding).
+"""
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+from afrlift.vision._checks import check_range
+from afrlift.vision.checkpoint import load_checkpoint, model_from_checkpoint
+from afrlift.vision.preprocess import preprocess
+
+
+class Segmenter:
+    """Batched inference of a segmentation network.
+
+    ``model``: a UNet/TransUNet (eval mode is set); ``median_ksize``: preprocessing median
+    filter [px]; ``threshold``: probability above which a pixel is material; ``batch_size``:
+    frames per forward pass; ``device``: torch device; ``num_threads``: torch CPU threads
+    (None: leave as is)."""
+
+    def __init__(self, model: torch.nn.Module, *, median_ksize: int = 3, threshold: float = 0.5,
+                 batch_size: int = 16, device: str | torch.device = "cpu", num_threads: int | None = None) -> None:
+        check_range("threshold", threshold, 0.0, 1.0, lo_open=True, hi_open=True)
+        check_range("batch_size", batch_size, 1, 4096, integer=True)
+        if num_threads is not None:
+            check_range("num_threads", num_threads, 1, 1024, integer=True)
+            torch.set_num_threads(num_threads)
+        self.device = torch.device(device)
+        self.model = model.to(self.device).eval()
+        self.median_ksize = median_ksize
+        self.threshold = threshold
+        self.batch_size = batch_size
+        self._logit_thr = math.log(threshold / (1 - threshold))
+
+    @classmethod
+    def from_checkpoint(cls, path: str | os.PathLike, *, device: str | torch.device = "cpu",
+                        threshold: float | None = None, batch_size: int = 16,
+                        num_threads: int | None = None) -> "Segmenter":
+        """Load a checkpoint of :func:`afrlift.vision.train.train` (``best.pt`` or ``last.pt``)."""
+        state = load_checkpoint(path, map_location=device)
+        return cls(model_from_checkpoint(state), median_ksize=int(state["preprocess"]["median_ksize"]),
+                   threshold=float(state["threshold"] if threshold is None else threshold),
+                   batch_size=batch_size, device=device, num_threads=num_threads)
+
+    @property
+    def stride(self) -> int:
+        return int(getattr(self.model, "stride", 1))
+
+    @torch.inference_mode()
+    def probabilities(self, frames) -> np.ndarray:
+        """Material probability float32 (N, H, W) of uint8 RGB frames (N, H, W, 3), a list of
+        (H, W, 3) frames of one size, or one (H, W, 3) frame (-> (H, W))."""
+        arr, single = self._as_batch(frames)
+        n, h, w = arr.shape[:3]
+        s = self.stride
+        ph, pw = (-h) % s, (-w) % s
+        out = np.empty((n, h, w), np.float32)
+        for i in range(0, n, self.batch_size):
+            x = torch.from_numpy(preprocess(arr[i:i + self.batch_size], self.median_ksize)).to(self.device)
+            if ph or pw:
+                x = F.pad(x, (0, pw, 0, ph), mode="reflect" if min(h, w) > max(ph, pw) else "replicate")
+            logits = self.model(x)[:, 0, :h, :w].float()
+            out[i:i + len(x)] = torch.sigmoid(logits).cpu().numpy()
+        return out[0] if single else out
+
+    @torch.inference_mode()
+    def predict(self, frames) -> np.ndarray:
+        """Boolean masks (N, H, W) (or (H, W) for one frame): probability > ``threshold``."""
+        return self.probabilities(frames) > self.threshold
+
+    __call__ = predict
+
+    @staticmethod
+    def _as_batch(frames) -> tuple[np.ndarray, bool]:
+        if isinstance(frames, np.ndarray) and frames.ndim == 3:
+            arr, single = frames[None], True
+        elif isinstance(frames, np.ndarray):
+            arr, single = frames, False
+        else:
+            frames = list(frames)
+            if not frames:
+                raise ValueError("frames is empty: give at least one uint8 (H, W, 3) frame")
+            shapes = {np.asarray(f).shape for f in frames}
+            if len(shapes) != 1:
+                raise ValueError(f"frames must all have one shape, got {sorted(shapes)}")
+            arr, single = np.stack([np.asarray(f) for f in frames]), False
+        if arr.ndim != 4 or arr.shape[-1] != 3 or arr.dtype != np.uint8:
+            raise ValueError(f"frames must be uint8 RGB (N, H, W, 3) or (H, W, 3), got {arr.dtype} {arr.shape}")
+        return arr, single

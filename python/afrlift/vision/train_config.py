@@ -1,0 +1,131 @@
+"""TrainConfig: every hyperparameter of a segmentation training run (article Table 1).
+
+A frozen dataclass validated on construction; a bad value raises ValueError naming the key,
+the value and the allowed range. Defaults are the article's UNET run at laptop scale
+(small width); ``TrainConfig.article_unet()`` / ``article_transunet()`` give Table 1.
+"""
+from __future__ import annotations
+
+import inspect
+from dataclasses import asdict, dataclass, field, replace
+
+from afrlift.vision._checks import check_choice, check_range
+from afrlift.vision.models import MODELS
+from afrlift.vision.preprocess import MEDIAN_KSIZES
+
+LR_SCHEDULES = ("cosine", "step", "plateau", "constant")
+AMP_MODES = ("auto", "on", "off")
+DEVICES = ("auto", "cpu", "cuda")
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """One training run.
+
+    model: "unet" or "transunet"; model_kwargs: keyword arguments of that class.
+    epochs: most epochs to run (early stopping may end sooner).
+    batch_size: images per step (Table 1: 8).
+    lr: Adam's starting learning rate (Table 1: 1e-3 UNET, 1e-4 TransUNET).
+    lr_schedule: "cosine" (to lr_min over ``epochs``), "step" (× lr_gamma every lr_step epochs),
+        "plateau" (× lr_gamma when test dice stalls lr_step epochs), "constant".
+    lr_min, lr_gamma, lr_step: schedule parameters.
+    weight_decay: Adam's L2 term.
+    grad_clip: largest gradient norm (0: no clipping).
+    patience: epochs without a better test dice before stopping (article: 10).
+    min_delta: improvement in test dice that counts as better.
+    median_ksize: median filter of the preprocessing [px] (0: none).
+    augment_flips: random horizontal/vertical flips of training batches.
+    amp: mixed precision. On CUDA "auto"/"on" = float16 autocast + GradScaler. On the CPU
+        "auto" times a few bfloat16-autocast steps against float32 and keeps bf16 only if
+        faster (recorded in the history); "on" forces bf16; "off" is float32 everywhere.
+    device: "auto" (CUDA if available), "cpu" or "cuda".
+    num_threads: torch CPU threads (the laptop target is 2 shared cores).
+    seed: seeds initialisation, shuffling, flips and dropout (epoch by epoch, so a resumed run
+        continues exactly as an uninterrupted one).
+    time_limit_s: stop before an epoch that would end after this many seconds of training
+        (0: no limit); counted across resumes.
+    threshold: probability above which a pixel is material (for metrics and the Segmenter).
+    progress: tqdm progress bars.
+    """
+
+    model: str = "unet"
+    model_kwargs: dict = field(default_factory=lambda: {"width": 8})
+    epochs: int = 30
+    batch_size: int = 8
+    lr: float = 1e-3
+    lr_schedule: str = "cosine"
+    lr_min: float = 1e-5
+    lr_gamma: float = 0.5
+    lr_step: int = 5
+    weight_decay: float = 0.0
+    grad_clip: float = 1.0
+    patience: int = 10
+    min_delta: float = 0.0
+    median_ksize: int = 3
+    augment_flips: bool = True
+    amp: str = "auto"
+    device: str = "auto"
+    num_threads: int = 2
+    seed: int = 0
+    time_limit_s: float = 0.0
+    threshold: float = 0.5
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        check_choice("TrainConfig.model", self.model, tuple(MODELS))
+        if not isinstance(self.model_kwargs, dict):
+            raise ValueError(f"TrainConfig.model_kwargs must be a dict, got {self.model_kwargs!r}")
+        allowed = set(inspect.signature(MODELS[self.model].__init__).parameters) - {"self"}
+        for key in self.model_kwargs:
+            check_choice(f"TrainConfig.model_kwargs key for {self.model}", key, sorted(allowed))
+        check_range("TrainConfig.epochs", self.epochs, 1, 100_000, integer=True)
+        check_range("TrainConfig.batch_size", self.batch_size, 1, 4096, integer=True)
+        check_range("TrainConfig.lr", self.lr, 0.0, 1.0, lo_open=True)
+        check_choice("TrainConfig.lr_schedule", self.lr_schedule, LR_SCHEDULES)
+        check_range("TrainConfig.lr_min", self.lr_min, 0.0, self.lr)
+        check_range("TrainConfig.lr_gamma", self.lr_gamma, 0.0, 1.0, lo_open=True)
+        check_range("TrainConfig.lr_step", self.lr_step, 1, 100_000, integer=True)
+        check_range("TrainConfig.weight_decay", self.weight_decay, 0.0, 1.0)
+        check_range("TrainConfig.grad_clip", self.grad_clip, 0.0, None)
+        check_range("TrainConfig.patience", self.patience, 1, 100_000, integer=True)
+        check_range("TrainConfig.min_delta", self.min_delta, 0.0, 1.0)
+        check_choice("TrainConfig.median_ksize", self.median_ksize, MEDIAN_KSIZES)
+        check_choice("TrainConfig.augment_flips", self.augment_flips, (True, False))
+        check_choice("TrainConfig.amp", self.amp, AMP_MODES)
+        check_choice("TrainConfig.device", self.device, DEVICES)
+        check_range("TrainConfig.num_threads", self.num_threads, 1, 1024, integer=True)
+        check_range("TrainConfig.seed", self.seed, 0, 2 ** 31 - 1, integer=True)
+        check_range("TrainConfig.time_limit_s", self.time_limit_s, 0.0, None)
+        check_range("TrainConfig.threshold", self.threshold, 0.0, 1.0, lo_open=True, hi_open=True)
+        check_choice("TrainConfig.progress", self.progress, (True, False))
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "TrainConfig":
+        unknown = set(d) - set(cls.__dataclass_fields__)
+        if unknown:
+            raise ValueError(f"unknown TrainConfig keys {sorted(unknown)}; allowed: "
+                             f"{sorted(cls.__dataclass_fields__)}")
+        return cls(**d)
+
+    def replace(self, **changes) -> "TrainConfig":
+        return replace(self, **changes)
+
+    @classmethod
+    def article_unet(cls) -> "TrainConfig":
+        """Table 1, UNET: width 64, batch 8, 30 epochs, lr 1e-3, Adam, BCE."""
+        return cls(model="unet", model_kwargs={"width": 64}, epochs=30, batch_size=8, lr=1e-3,
+                   num_threads=16)
+
+    @classmethod
+    def article_transunet(cls) -> "TrainConfig":
+        """Table 1, TransUNET: default size, batch 8, 68 epochs, lr 1e-4."""
+        return cls(model="transunet", model_kwargs={}, epochs=68, batch_size=8, lr=1e-4,
+                   lr_min=1e-6, num_threads=16)
+
+
+# keys that may change when a run is resumed (they do not change what an epoch computes)
+# (``epochs`` is not one: the cosine schedule is laid out over it)
+RESUMABLE_CHANGES = ("time_limit_s", "progress", "patience", "num_threads")

@@ -1,0 +1,67 @@
+"""UNET and TransUNET: Table 1 parameter counts, shapes, input sizes."""
+from __future__ import annotations
+
+import pytest
+import torch
+
+from afrlift.vision import models
+from afrlift.vision.models import TransUNet, UNet, build_model, count_parameters
+
+
+def test_article_unet_has_exactly_31_037_633_trainable_parameters_and_runs_a_batch():
+    m = UNet(in_channels=3, width=64)
+    assert count_parameters(m) == 31_037_633
+    m.eval()
+    with torch.no_grad():
+        out = m(torch.rand(1, 3, 32, 48))
+    assert out.shape == (1, 1, 32, 48)
+
+
+def test_article_transunet_has_about_149_8_million_parameters_and_runs_a_batch():
+    m = TransUNet()
+    n = count_parameters(m)
+    assert abs(n - 149_820_143) <= 0.05 * 149_820_143, n
+    assert len(m.layers) == 8
+    m.eval()
+    with torch.no_grad():  # small input: the positional embedding is interpolated from 20 x 31
+        out = m(torch.rand(1, 3, 32, 48))
+    assert out.shape == (1, 1, 32, 48)
+
+
+def small_transunet(**kw):
+    args = dict(widths=(4, 8, 8), embed_dim=16, num_heads=2, mlp_dim=32, decoder_width=16,
+                img_size=(320, 496), dropout=0.0)
+    args.update(kw)
+    return TransUNet(**args)
+
+
+def test_transunet_takes_the_article_resolution_and_other_sizes_divisible_by_its_stride():
+    m = small_transunet().eval()
+    assert m.stride == 16
+    with torch.no_grad():
+        assert m(torch.rand(1, 3, 320, 496)).shape == (1, 1, 320, 496)   # H=320, W=496
+        assert m(torch.rand(2, 3, 96, 160)).shape == (2, 1, 96, 160)     # interpolated positions
+    m1 = small_transunet(patch_size=1, img_size=(96, 160)).eval()
+    with torch.no_grad():
+        assert m1(torch.rand(1, 3, 40, 64)).shape == (1, 1, 40, 64)
+    with pytest.raises(ValueError, match="multiples of 16"):
+        m(torch.rand(1, 3, 40, 40))
+
+
+def test_unet_widths_and_depths_are_configurable():
+    m = UNet(width=4, depth=3)
+    assert m.stride == 8
+    assert m(torch.rand(2, 3, 24, 40)).shape == (2, 1, 24, 40)
+    assert count_parameters(UNet(width=4)) < count_parameters(UNet(width=8)) < 31_037_633
+    with pytest.raises(ValueError, match="multiples of 8"):
+        m(torch.rand(1, 3, 20, 40))
+
+
+def test_bad_model_arguments_name_parameter_and_range():
+    with pytest.raises(ValueError, match=r"width must be an integer in \[1, 1024\], got 0"):
+        UNet(width=0)
+    with pytest.raises(ValueError, match=r"embed_dim \(10\) must be divisible by num_heads \(3\)"):
+        small_transunet(embed_dim=10, num_heads=3)
+    with pytest.raises(ValueError, match=r"model name must be one of \('unet', 'transunet'\), got 'vit'"):
+        build_model("vit")
+    assert models.MODELS["unet"] is UNet

@@ -1,0 +1,129 @@
+"""Training (Table 1): it learns, checkpoints atomically and safely, resumes exactly, stops early."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from afrlift.vision.checkpoint import CheckpointError, load_checkpoint
+from afrlift.vision.train import measure_cpu_bf16, train
+from afrlift.vision.train_config import TrainConfig
+
+
+class Discs(torch.utils.data.Dataset):
+    """Bright discs of random size on a noisy dark background; mask = the discs."""
+
+    def __init__(self, n: int, seed: int, size: int = 32) -> None:
+        rng = np.random.default_rng(seed)
+        yy, xx = np.mgrid[0:size, 0:size]
+        imgs, masks = [], []
+        for _ in range(n):
+            m = np.zeros((size, size), bool)
+            for _ in range(rng.integers(1, 4)):
+                cy, cx, r = rng.uniform(4, size - 4), rng.uniform(4, size - 4), rng.uniform(2, 7)
+                m |= (yy - cy) ** 2 + (xx - cx) ** 2 <= r * r
+            img = rng.normal(0.25, 0.08, (3, size, size)) + 0.5 * m
+            imgs.append(np.clip(img, 0, 1)); masks.append(m[None])
+        self.images = torch.tensor(np.array(imgs), dtype=torch.float32)
+        self.masks = torch.tensor(np.array(masks), dtype=torch.float32)
+
+    def __len__(self):
+        return len(self.images)
+
+    def __getitem__(self, i):
+        return self.images[i], self.masks[i]
+
+
+@pytest.fixture(scope="module")
+def data():
+    return Discs(24, seed=0), Discs(8, seed=1)
+
+
+def cfg(**kw) -> TrainConfig:
+    base = dict(model="unet", model_kwargs={"width": 4, "depth": 2}, epochs=4, batch_size=4, lr=1e-2,
+                amp="off", num_threads=1, progress=False, seed=0)
+    base.update(kw)
+    return TrainConfig(**base)
+
+
+def test_training_learns_discs_and_writes_checkpoints_history_and_plots(tmp_path, data):
+    res = train(cfg(epochs=6), *data, tmp_path)
+    h = res.history
+    assert len(h) == 6 and res.stopped_because == "max_epochs"
+    assert h[-1]["train_loss"] < 0.6 * h[0]["train_loss"]
+    assert res.best_dice > 0.8
+    for name in ("best.pt", "last.pt", "history.json", "loss.png", "dice.png", "config.json"):
+        assert (tmp_path / name).is_file(), name
+    assert (tmp_path / "loss.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not list(tmp_path.glob(".*.tmp"))
+    state = load_checkpoint(tmp_path / "best.pt")      # weights_only=True inside
+    assert state["epoch"] == res.best_epoch and state["best_dice"] == pytest.approx(res.best_dice)
+    assert json.loads((tmp_path / "history.json").read_text())[-1]["epoch"] == 6
+
+
+def test_resumed_run_continues_exactly_as_an_uninterrupted_one(tmp_path, data):
+    full = train(cfg(epochs=4, model="transunet",
+                     model_kwargs={"widths": (4, 4, 8), "embed_dim": 8, "num_heads": 2, "mlp_dim": 16,
+                                   "decoder_width": 8, "dropout": 0.1}), *data, tmp_path / "a")
+    c = cfg(epochs=4, model="transunet",
+            model_kwargs={"widths": (4, 4, 8), "embed_dim": 8, "num_heads": 2, "mlp_dim": 16,
+                          "decoder_width": 8, "dropout": 0.1})
+    part = train(c, *data, tmp_path / "b", max_epochs_this_call=2)
+    assert part.stopped_because == "interrupted" and part.epochs_run == 2
+    resumed = train(c, *data, tmp_path / "b")
+    a = load_checkpoint(tmp_path / "a" / "last.pt")["model_state"]
+    b = load_checkpoint(tmp_path / "b" / "last.pt")["model_state"]
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    keys = ("train_loss", "test_loss", "test_dice", "lr")
+    assert [[r[k] for k in keys] for r in full.history] == [[r[k] for k in keys] for r in resumed.history]
+
+
+def test_resume_with_a_different_config_is_refused_naming_the_key(tmp_path, data):
+    train(cfg(epochs=1), *data, tmp_path)
+    with pytest.raises(ValueError, match=r"config keys \['lr'\] differ"):
+        train(cfg(epochs=1, lr=5e-3), *data, tmp_path)
+
+
+def test_early_stopping_after_patience_epochs_without_a_better_test_dice(tmp_path, data):
+    # min_delta = 1: after the first epoch nothing can count as better
+    res = train(cfg(epochs=20, patience=2, min_delta=1.0), *data, tmp_path)
+    assert res.stopped_because == "early_stopping" and res.epochs_run == 3 and res.best_epoch == 1
+
+
+def test_time_limit_stops_before_an_epoch_that_would_overrun(tmp_path, data):
+    res = train(cfg(epochs=50, time_limit_s=1e-6), *data, tmp_path)
+    assert res.stopped_because == "time_limit" and res.epochs_run == 1
+
+
+def test_cpu_bf16_measurement_reports_both_timings_without_touching_the_model(data):
+    from afrlift.vision.models import UNet
+    torch.manual_seed(0)
+    m = UNet(width=4, depth=2)
+    before = {k: v.clone() for k, v in m.state_dict().items()}
+    t = measure_cpu_bf16(m, data[0].images[:4], data[0].masks[:4], steps=1)
+    assert t["fp32_s_per_step"] > 0 and t["bf16_s_per_step"] > 0
+    assert all(torch.equal(before[k], v) for k, v in m.state_dict().items())
+
+
+def test_config_errors_name_key_value_and_range():
+    with pytest.raises(ValueError, match=r"TrainConfig.lr must be a number in \(0.0, 1.0\], got -1"):
+        TrainConfig(lr=-1)
+    with pytest.raises(ValueError, match=r"TrainConfig.lr_schedule must be one of .*'linear'"):
+        TrainConfig(lr_schedule="linear")
+    with pytest.raises(ValueError, match=r"model_kwargs key for unet.*'heads'"):
+        TrainConfig(model_kwargs={"heads": 2})
+    with pytest.raises(ValueError, match=r"unknown TrainConfig keys \['bogus'\]"):
+        TrainConfig.from_dict({"bogus": 1})
+    assert TrainConfig.article_unet().model_kwargs == {"width": 64}
+    assert TrainConfig.article_transunet().lr == 1e-4
+
+
+def test_damaged_checkpoint_is_reported(tmp_path):
+    p = tmp_path / "x.pt"
+    p.write_bytes(b"nope")
+    with pytest.raises(CheckpointError, match="corrupt"):
+        load_checkpoint(p)
+    with pytest.raises(CheckpointError, match="does not exist"):
+        load_checkpoint(tmp_path / "missing.pt")
