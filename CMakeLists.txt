@@ -16,7 +16,7 @@ add_library(dem_core SHARED ${DEM_CORE_SOURCES})
 target_include_directories(dem_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/dem_core/include
                                     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/dem_core/src)
 target_link_libraries(dem_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
-target_compile_options(dem_core PRIVATE -Wall -Wextra -O3 -fno-math-errno)
+target_compile_options(dem_core PRIVATE -Wall -Wextra -O3 -fno-math-errno -fno-semantic-interposition)
 
 enable_testing()
 file(GLOB DEM_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dem_core/tests/test_*.cpp)

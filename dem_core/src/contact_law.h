@@ -40,9 +40,12 @@ struct ContactOutput {
   Vec3 torque_j;
   Vec3 rolling = Vec3::Zero();  // cdt torque on i (j receives -rolling), resolved per particle
   double rolling_capacity = 0.0;  // cdt: the most the contact resists rolling with [N m]
+  static ContactOutput zero() {
+    return {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), 0.0};
+  }
 };
 
-inline ContactOutput contact_force(const ContactInput& c, const PairParams& p, double dt,
+__attribute__((always_inline)) inline ContactOutput contact_force(const ContactInput& c, const PairParams& p, double dt,
                                    ContactHistory& h) {
   const HertzCoefficients k = hertz_coefficients(c.overlap, c.r_eff, c.m_eff, p);
   const double vn = c.v_rel.dot(c.n);

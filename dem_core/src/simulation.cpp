@@ -334,11 +334,7 @@ void Simulation::rebuild() {
   build_pairs(grid_, p_, cells_, skin_, pair_i_, pair_j_);
   carry_pair_history(sorted_keys, sorted_hist);
   const size_t np = pair_i_.size();
-  pair_force_.assign(np, Vec3::Zero());
-  pair_torque_i_.assign(np, Vec3::Zero());
-  pair_torque_j_.assign(np, Vec3::Zero());
-  pair_roll_.assign(np, Vec3::Zero());
-  pair_capacity_.assign(np, 0.0);
+  pair_out_.assign(np, ContactOutput::zero());
   build_incidence();
 
   bin_walls(statics_dirty_);
@@ -563,11 +559,7 @@ void Simulation::pair_forces() {
     const double dist2 = d.squaredNorm();
     if (dist2 >= rs * rs || dist2 == 0.0) {
       pair_hist_[k].reset();
-      pair_force_[k].setZero();
-      pair_torque_i_[k].setZero();
-      pair_torque_j_[k].setZero();
-      pair_roll_[k].setZero();
-      pair_capacity_[k] = 0.0;
+      pair_out_[k] = ContactOutput::zero();
       continue;
     }
     const double dist = std::sqrt(dist2);
@@ -588,13 +580,8 @@ void Simulation::pair_forces() {
     const bool flip = p_.id[i] > p_.id[j];
     ContactHistory& h = pair_hist_[k];
     if (flip) { h.shear = -h.shear; h.rolling = -h.rolling; }
-    const ContactOutput out = contact_force(c, pp, dt_, h);
+    pair_out_[k] = contact_force(c, pp, dt_, h);
     if (flip) { h.shear = -h.shear; h.rolling = -h.rolling; }
-    pair_force_[k] = out.force;
-    pair_torque_i_[k] = out.torque_i;
-    pair_torque_j_[k] = out.torque_j;
-    pair_roll_[k] = out.rolling;
-    pair_capacity_[k] = out.rolling_capacity;
   }
 }
 
@@ -610,17 +597,23 @@ void Simulation::particle_forces() {
     for (int e = inc_start_[i]; e < inc_start_[i + 1]; ++e) {
       const int k = inc_item_[e];
       if (k >= 0) {
-        f += pair_force_[k];
-        t += pair_torque_i_[k];
-        roll += pair_roll_[k];
-        capacity += pair_capacity_[k];
-        w_ref += pair_capacity_[k] * p_.omega.col(pair_j_[k]);
+        const ContactOutput& o = pair_out_[k];
+        f += o.force;
+        t += o.torque_i;
+        if (o.rolling_capacity > 0.0) {
+          roll += o.rolling;
+          capacity += o.rolling_capacity;
+          w_ref += o.rolling_capacity * p_.omega.col(pair_j_[k]);
+        }
       } else {
-        f -= pair_force_[~k];
-        t += pair_torque_j_[~k];
-        roll -= pair_roll_[~k];
-        capacity += pair_capacity_[~k];
-        w_ref += pair_capacity_[~k] * p_.omega.col(pair_i_[~k]);
+        const ContactOutput& o = pair_out_[~k];
+        f -= o.force;
+        t += o.torque_j;
+        if (o.rolling_capacity > 0.0) {
+          roll -= o.rolling;
+          capacity += o.rolling_capacity;
+          w_ref += o.rolling_capacity * p_.omega.col(pair_i_[~k]);
+        }
       }
     }
     wall_contacts(static_cast<int>(i), f, t, roll, capacity, w_ref);
@@ -672,6 +665,11 @@ void Simulation::wall_contacts(int i, Vec3& force, Vec3& torque, Vec3& roll,
       w.corner[0] = w.corner[1] = w.corner[2] = -1;
       w.face_normal = m.plane_normal;
     }
+  }
+  if (nc == 0) {  // slots are kept packed: an empty first slot means all are empty
+    if (slots[0].mesh >= 0)
+      for (int s = 0; s < kWallSlots; ++s) slots[s] = WallSlot{};
+    return;
   }
   nc = reduce_wall_candidates(cand, nc);
 
