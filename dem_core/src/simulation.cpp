@@ -648,8 +648,8 @@ void Simulation::wall_contacts(int i, Vec3& force, Vec3& torque, Vec3& roll,
     w.vb = cp.v1 >= 0 ? t[cp.v1] : -1;
     w.point = cp.point;
     w.dist = std::sqrt(d2);
+    w.normal = (x - cp.point) / w.dist;
     w.corner[0] = t[0]; w.corner[1] = t[1]; w.corner[2] = t[2];
-    w.face_normal = (b - a).cross(c - a).normalized();
   };
   const int cell = cell_of_[i];
   for (int e = static_bins_.begin(cell); e < static_bins_.end(cell); ++e) consider(static_bins_.item(e));
@@ -662,8 +662,8 @@ void Simulation::wall_contacts(int i, Vec3& force, Vec3& torque, Vec3& roll,
       w.mesh = pm; w.tri = 0; w.feature = Feature::kFace; w.va = w.vb = -1;
       w.point = x - dist * m.plane_normal;
       w.dist = dist;
+      w.normal = m.plane_normal;
       w.corner[0] = w.corner[1] = w.corner[2] = -1;
-      w.face_normal = m.plane_normal;
     }
   }
   if (nc == 0) {  // slots are kept packed: an empty first slot means all are empty

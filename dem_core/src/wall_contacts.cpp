@@ -25,21 +25,25 @@ int reduce_wall_candidates(WallCandidate* c, int n) {
   for (int k = 0; k < n && kept < static_cast<int>(out.size()); ++k) {
     const WallCandidate& cand = c[k];
     bool drop = false;
-    if (cand.feature != Feature::kFace) {
+    // Any feature: a closer kept contact of the same mesh at the same point is the same touch
+    // (a point on a shared edge can test as inside both triangles).
+    for (int q = 0; q < kept && !drop; ++q) {
+      const WallCandidate& o = out[q];
+      if (o.mesh == cand.mesh && (o.point - cand.point).squaredNorm() <= 1e-18 + 1e-12 * cand.dist * cand.dist)
+        drop = true;
+    }
+    if (!drop && cand.feature != Feature::kFace) {
       for (int q = 0; q < n && !drop; ++q) {
         const WallCandidate& f = c[q];
         if (f.mesh != cand.mesh || f.feature != Feature::kFace) continue;
-        const bool shares = cand.feature == Feature::kEdge
-                                ? face_has(f, cand.va) && face_has(f, cand.vb)
-                                : face_has(f, cand.va);
-        const bool coplanar = f.dist <= cand.dist &&
-                              std::fabs((cand.point - f.point).dot(f.face_normal)) <= 1e-9 + 1e-6 * f.dist;
-        drop = shares || coplanar;
+        drop = cand.feature == Feature::kEdge ? face_has(f, cand.va) && face_has(f, cand.vb)
+                                              : face_has(f, cand.va);
       }
       for (int q = 0; q < kept && !drop; ++q) {
         const WallCandidate& o = out[q];
         if (o.mesh != cand.mesh) continue;
-        if ((o.point - cand.point).squaredNorm() <= 1e-18 + 1e-12 * cand.dist * cand.dist) drop = true;
+        // in the tangent plane of a closer kept contact: the same flat surface seen again
+        if (std::fabs((cand.point - o.point).dot(o.normal)) <= 1e-9 + 1e-6 * o.dist) drop = true;
         if (cand.feature == Feature::kVertex && o.feature == Feature::kEdge &&
             (o.va == cand.va || o.vb == cand.va))
           drop = true;

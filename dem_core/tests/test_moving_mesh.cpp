@@ -70,6 +70,36 @@ int main() {
     }
     check::abs_near("rebound in a triangle box = in a plane box (position after 0.6 s) [m]", (traj[0] - traj[1]).norm(), 0.0, 1e-6);
   });
+  check::guard("fine mesh edges", [] {
+    // A sphere sliding then rolling over a plate of 20 x 20 squares (800 triangles, many shared
+    // edges and vertices) moves exactly as on one plane: no edge or vertex is counted twice.
+    Vec3 end[2];
+    for (int use_mesh = 0; use_mesh < 2; ++use_mesh) {
+      dem::Simulation s(1e-5, Vec3(0, 0, -9.81), Vec3(-0.1, -0.6, -0.1), Vec3(1.1, 0.6, 0.5), {false, false, false}, 1);
+      const int t = s.add_material(check::material(0.5, 0.3));
+      if (use_mesh) {
+        const int n = 20;
+        const double h = 1.0 / n;
+        std::vector<double> v;
+        std::vector<int> tri;
+        for (int j = 0; j <= n; ++j)
+          for (int i = 0; i <= n; ++i) { v.push_back(i * h); v.push_back(-0.5 + j * h); v.push_back(0.0); }
+        for (int j = 0; j < n; ++j)
+          for (int i = 0; i < n; ++i) {
+            const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+            tri.insert(tri.end(), {a, b, d, a, d, c});
+          }
+        s.add_mesh(static_cast<int64_t>(v.size() / 3), v.data(), static_cast<int64_t>(tri.size() / 3), tri.data(), t);
+      } else {
+        s.add_plane(Vec3::Zero(), Vec3::UnitZ(), t);
+      }
+      // Launched along a diagonal so it crosses edges and vertices of the grid.
+      check::add_one(s, Vec3(0.1, -0.4, 0.0099815), 0.01, t, Vec3(0.6, 0.6, 0.0));
+      s.step(100000);
+      end[use_mesh] = s.particles().x.col(0);
+    }
+    check::abs_near("sphere rolling across 800 triangles = on a plane (end position) [m]", (end[0] - end[1]).norm(), 0.0, 1e-9);
+  });
   check::guard("belt path", [] {
     // Two pulleys of radius 0.25 m at z = 0 and z = 1, belt at 1 m/s on the x-z plane.
     const double R = 0.25, H = 1.0;
