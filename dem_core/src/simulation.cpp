@@ -339,6 +339,15 @@ void Simulation::rebuild() {
 
   bin_walls(statics_dirty_);
   statics_dirty_ = false;
+  // Planes are static: which particles are within reach of which plane is known until the
+  // next build (no particle moves more than skin / 2 before it). Past 32 planes, check all.
+  near_planes_.assign(p_.size(), 0u);
+  for (size_t i = 0; i < p_.size(); ++i)
+    for (size_t k = 0; k < planes_.size(); ++k) {
+      const Mesh& m = meshes_[planes_[k]];
+      if (k >= 32 || (p_.x.col(i) - m.plane_point).dot(m.plane_normal) < p_.radius[i] + skin_)
+        near_planes_[i] |= k >= 32 ? ~0u : (1u << k);
+    }
   p_.x_at_build = p_.x;
   mesh_at_build_.resize(meshes_.size());
   for (size_t m = 0; m < meshes_.size(); ++m) mesh_at_build_[m] = meshes_[m].vertices;
@@ -654,7 +663,10 @@ void Simulation::wall_contacts(int i, Vec3& force, Vec3& torque, Vec3& roll,
   const int cell = cell_of_[i];
   for (int e = static_bins_.begin(cell); e < static_bins_.end(cell); ++e) consider(static_bins_.item(e));
   for (int e = moving_bins_.begin(cell); e < moving_bins_.end(cell); ++e) consider(moving_bins_.item(e));
-  for (int pm : planes_) {
+  const uint32_t near = near_planes_[i];
+  for (size_t k = 0; near != 0u && k < planes_.size(); ++k) {
+    if (k < 32 && !(near & (1u << k))) continue;
+    const int pm = planes_[k];
     const Mesh& m = meshes_[pm];
     const double dist = (x - m.plane_point).dot(m.plane_normal);
     if (dist < r && dist > 0.0 && nc < 64) {

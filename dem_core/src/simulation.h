@@ -133,6 +133,7 @@ class Simulation {
   std::vector<TriangleRef> tri_refs_;      // global triangle id -> (mesh, tri)
   CellIndex static_bins_, moving_bins_;
   std::vector<int> planes_;
+  std::vector<uint32_t> near_planes_;      // per particle: bit k set if plane k may touch it
   std::vector<Vec3Array> mesh_at_build_;
   std::vector<WallSlot> wall_slots_;       // kWallSlots per particle
 };

@@ -11,6 +11,11 @@ from afrlift.dem._cdef import CDEF
 
 ABI_VERSION = 1
 
+# OpenMP threads that spin at barriers starve each other when the cores are shared (many
+# simulations side by side, as A3C runs them): 2 threads measured up to 50x slower than 1.
+# Passive waiting costs little at the sizes we run; set OMP_WAIT_POLICY to override.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
 ffi = cffi.FFI()
 ffi.cdef(CDEF)
 

@@ -1,0 +1,527 @@
+"""Side by side with LIGGGHTS: the same case in our DEM core and in Debian's `liggghts`.
+
+    PYTHONPATH=python python tools/compare_liggghts.py --quick            # a fast check
+    PYTHONPATH=python python tools/compare_liggghts.py                    # the recorded figures
+    PYTHONPATH=python python tools/compare_liggghts.py --cases box --box-n 50000
+
+One line per case: case, physics figure in our core and in LIGGGHTS, particle-steps per second
+in each (one thread: our core with threads=1, LIGGGHTS serial), ratio ours / LIGGGHTS.
+
+Cases (the contact law is Hertz + tangential history in both, LIGGGHTS' mixing of Y*, G* and
+damping from e; rolling friction is cdt on the full relative rotation, `torsionTorque on`):
+  restitution  two spheres head-on, e = 0.2, 0.5, 0.9: measured e in each code.
+  box          spheres of radius 5 mm settling in an open box from the same lattice state
+               (positions and velocities written to a LIGGGHTS data file); a warm-up, then
+               `--repeats` timed segments of the same number of steps, median rate; figures:
+               mean height and kinetic energy at the end.
+  heap         a heap poured in identical batches onto a square plate with a rim (the same STL
+               mesh in both), mu_r = 0 and 0.3; figure: the angle of a straight-line fit of the
+               surface profile (highest sphere top per radial bin), the same code for both.
+
+Everything is seeded; files go under --workdir (default: a new temporary folder); the LIGGGHTS
+command of each run is printed. Timings on a shared machine are noisy: the load (`uptime`)
+is printed with the results.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import os
+import pathlib
+import re
+import resource
+import string
+import subprocess
+import sys
+import tempfile
+import time
+from typing import Callable, Optional
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # numpy's BLAS threads would share the cores
+import numpy as np  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "python"))
+
+from afrlift.dem import Material, Simulation  # noqa: E402
+
+TEMPLATES = ROOT / "tools" / "liggghts"
+GRAVITY = 9.81
+
+
+# ---- settings ------------------------------------------------------------------------------
+@dataclasses.dataclass(frozen=True)
+class Mat:
+    """One material, the same in both codes (the issue's wood-like spheres)."""
+    young: float = 5e6
+    poisson: float = 0.3
+    density: float = 700.0
+    restitution: float = 0.4
+    friction: float = 0.5
+    rolling_friction: float = 0.0
+
+    def ours(self) -> Material:
+        return Material(young=self.young, poisson=self.poisson, density=self.density,
+                        restitution=self.restitution, friction=self.friction,
+                        rolling_friction=self.rolling_friction, rolling_model="cdt")
+
+
+@dataclasses.dataclass
+class Result:
+    case: str
+    figure: str          # what the figure is
+    ours: float
+    lig: float
+    pss_ours: float      # particle-steps per second
+    pss_lig: float
+    note: str = ""
+    cpu_ours: float = float("nan")  # particle-steps per CPU second over the whole run
+    cpu_lig: float = float("nan")
+
+    def line(self) -> str:
+        ratio = self.pss_ours / self.pss_lig if self.pss_lig > 0 else float("nan")
+        cpu = self.cpu_ours / self.cpu_lig if self.cpu_lig > 0 else float("nan")
+        return (f"{self.case:<22} {self.figure:<14} {self.ours:>11.5g} {self.lig:>11.5g} "
+                f"{self.pss_ours:>11.3g} {self.pss_lig:>11.3g} {ratio:>7.2f} {cpu:>7.2f}  {self.note}")
+
+
+HEADER = (f"{'case':<22} {'figure':<14} {'ours':>11} {'LIGGGHTS':>11} {'ps/s ours':>11} "
+          f"{'ps/s LIG':>11} {'ratio':>7} {'cpu':>7}")
+# ratio: ours / LIGGGHTS of the wall-clock rates (median of the timed segments where there are
+# several); cpu: the same ratio from CPU seconds of the whole run (the start-up included), which
+# a busy shared machine disturbs less.
+
+
+# ---- LIGGGHTS scripts ------------------------------------------------------------------------
+class _Slots(string.Template):
+    delimiter = "@"  # LIGGGHTS keeps ${name} for its own variables
+
+
+def render(name: str, **slots) -> str:
+    return _Slots((TEMPLATES / name).read_text()).substitute(
+        {k: (repr(float(v)) if isinstance(v, float) else str(v)) for k, v in slots.items()})
+
+
+def script(case_file: str, mat: Mat, dt: float, skin: float, make_box: str, **slots) -> str:
+    rolling = mat.rolling_friction > 0
+    head = render("header.in", make_box=make_box, skin=skin, young=mat.young,
+                  poisson=mat.poisson, restitution=mat.restitution, friction=mat.friction,
+                  rolling_property=(f"fix m5 all property/global coefficientRollingFriction "
+                                    f"peratomtypepair 1 {mat.rolling_friction!r}" if rolling else ""),
+                  rolling="rolling_friction cdt torsionTorque on" if rolling else "", dt=dt)
+    # fix wall/gran takes the model names before `mesh ...` and their keywords after it
+    body = render(case_file, rolling="rolling_friction cdt" if rolling else "",
+                  rolling_keywords="torsionTorque on" if rolling else "", **slots)
+    return head + "\n" + body
+
+
+def region_box(lo, hi) -> str:
+    lo, hi = [float(c) for c in lo], [float(c) for c in hi]
+    return (f"region          domain block {lo[0]!r} {hi[0]!r} {lo[1]!r} {hi[1]!r} {lo[2]!r} "
+            f"{hi[2]!r} units box\ncreate_box      1 domain")
+
+
+_LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms")
+
+
+@dataclasses.dataclass
+class LigRun:
+    stdout: str
+    loops: list  # (seconds, steps, atoms) of each `run`
+    cpu: float = float("nan")  # user + system seconds of the liggghts process
+
+    def result(self) -> str:
+        lines = [l for l in self.stdout.splitlines() if l.startswith("RESULT")]
+        if not lines:
+            raise RuntimeError("LIGGGHTS printed no RESULT line; its output ends:\n" + self.stdout[-3000:])
+        return lines[-1]
+
+
+def run_liggghts(text: str, workdir: pathlib.Path, name: str, timeout: float) -> LigRun:
+    path = workdir / f"{name}.in"
+    path.write_text(text)
+    cmd = ["liggghts", "-in", path.name, "-log", f"{name}.log", "-nocite"]
+    print(f"  $ (cd {workdir} && OMP_NUM_THREADS=1 {' '.join(cmd)})", flush=True)
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    p = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=timeout, env=env)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    (workdir / f"{name}.screen").write_text(p.stdout + p.stderr)
+    if p.returncode != 0 or "ERROR" in p.stdout:
+        err = [l for l in (p.stdout + p.stderr).splitlines() if "ERROR" in l]
+        raise RuntimeError(f"liggghts failed on {path} (rc {p.returncode}): "
+                           f"{err[:3] or (p.stdout + p.stderr)[-2000:]}")
+    loops = [(float(a), int(b), int(c)) for a, b, c in _LOOP.findall(p.stdout)]
+    return LigRun(p.stdout, loops, cpu)
+
+
+def median_rate(rates) -> float:
+    return float(np.median(rates)) if len(rates) else float("nan")
+
+
+def load() -> str:
+    return open("/proc/loadavg").read().split()[0]
+
+
+# ---- case a: two-sphere restitution ------------------------------------------------------------
+def case_restitution(e: float, workdir: pathlib.Path, a) -> Result:
+    mat = Mat(restitution=e)
+    r, v_rel, dt, steps = 0.005, 1.0, 1e-6, 5000
+    x1, x2 = -r - 0.001, r + 0.001
+    v1, v2 = 0.5 * v_rel, -0.5 * v_rel
+    lo, hi = (-0.05,) * 3, (0.05,) * 3
+    # ours
+    with Simulation(dt=dt, gravity=(0, 0, 0), domain=(lo, hi), threads=1, skin=0.5 * r) as sim:
+        t = sim.add_material(mat.ours())
+        sim.add_particles([[x1, 0, 0], [x2, 0, 0]], radius=r, material=t,
+                          v=[[v1, 0, 0], [v2, 0, 0]])
+        t0 = time.perf_counter()
+        sim.step(steps)
+        el = time.perf_counter() - t0
+        at = sim.extract_atoms()
+        order = np.argsort(at["id"])
+        vx = at["v"][order, 0]
+        e_ours = -(vx[1] - vx[0]) / (v2 - v1)
+    pss_ours = 2 * steps / el
+    # LIGGGHTS
+    text = script("restitution.in", mat, dt, 0.5 * r, region_box(lo, hi), x1=x1, x2=x2,
+                  diameter=2 * r, density=mat.density, v1=v1, v2=v2, v_rel=v_rel, steps=steps,
+                  e_set=e)
+    run = run_liggghts(text, workdir, f"restitution_e{e}", a.timeout)
+    e_lig = float(run.result().split()[-1])
+    sec, n, atoms = run.loops[-1]
+    return Result(f"restitution e={e}", "e measured", e_ours, e_lig, pss_ours, atoms * n / sec,
+                  f"|ours-LIG|/e = {abs(e_ours - e_lig) / e:.2e}, ours-set {e_ours - e:+.2e}; "
+                  f"2 spheres: the rates are per-step overhead")
+
+
+# ---- case b: pour/settle box -------------------------------------------------------------------
+BOX_RADIUS, BOX_SPACING, BOX_LAYERS = 0.005, 0.012, 20
+
+
+def box_state(n: int, seed: int):
+    """A jittered lattice of n spheres (about BOX_LAYERS layers) in a square box, random
+    small velocities; returns (width, x (n,3), v (n,3))."""
+    side = math.ceil(math.sqrt(n / BOX_LAYERS))
+    width = side * BOX_SPACING
+    k = np.arange(n)
+    ix, iy, iz = k % side, (k // side) % side, k // (side * side)
+    x = np.stack([(ix + 0.5) * BOX_SPACING, (iy + 0.5) * BOX_SPACING,
+                  BOX_RADIUS + 0.001 + iz * BOX_SPACING], axis=1).astype(float)
+    rng = np.random.default_rng(seed)
+    x += rng.uniform(-0.0009, 0.0009, size=x.shape)
+    v = rng.uniform(-0.05, 0.05, size=x.shape)
+    return width, x, v
+
+
+def write_data(path: pathlib.Path, x, v, r, density, lo, hi) -> None:
+    n = len(x)
+    x, v = np.asarray(x, dtype=float).tolist(), np.asarray(v, dtype=float).tolist()
+    lo, hi, r, density = [float(c) for c in lo], [float(c) for c in hi], float(r), float(density)
+    with open(path, "w") as f:
+        f.write(f"afrlift box case: {n} spheres\n\n{n} atoms\n1 atom types\n\n")
+        for ax, name in enumerate("xyz"):
+            f.write(f"{lo[ax]!r} {hi[ax]!r} {name}lo {name}hi\n")
+        f.write("\nAtoms\n\n")
+        for i in range(n):
+            f.write(f"{i + 1} 1 {2 * r!r} {density!r} {x[i][0]!r} {x[i][1]!r} {x[i][2]!r}\n")
+        f.write("\nVelocities\n\n")
+        for i in range(n):
+            f.write(f"{i + 1} {v[i][0]!r} {v[i][1]!r} {v[i][2]!r} 0.0 0.0 0.0\n")
+
+
+def box_steps(n: int, a) -> int:
+    if a.box_steps:
+        return a.box_steps
+    return 200 if a.quick else (1000 if n <= 10000 else 400)
+
+
+def box_warmup(a) -> int:
+    """Untimed steps first, so the timed ones are of a packed, settling bed (0.3 s: the
+    lattice has fallen and compacted; every sphere has contacts)."""
+    if a.box_warmup:
+        return a.box_warmup
+    return 3000 if a.quick else 6000
+
+
+def run_box_ours(n: int, threads: int, warmup: int, steps: int, repeats: int, seed: int = 1):
+    """Our core on the box case; returns (wall-clock rates of the timed segments, mean z,
+    ke_trans, particle-steps per CPU second of the whole run)."""
+    mat = Mat()
+    width, x, v = box_state(n, seed)
+    lo, hi = (-0.01, -0.01, -0.01), (width + 0.01, width + 0.01, x[:, 2].max() + 0.1)
+    with Simulation(dt=5e-5, gravity=(0, 0, -GRAVITY), domain=(lo, hi), threads=threads,
+                    skin=0.5 * BOX_RADIUS) as sim:
+        c0 = time.process_time()
+        t = sim.add_material(mat.ours())
+        sim.add_plane((0, 0, 0), (1, 0, 0), t)
+        sim.add_plane((width, 0, 0), (-1, 0, 0), t)
+        sim.add_plane((0, 0, 0), (0, 1, 0), t)
+        sim.add_plane((0, width, 0), (0, -1, 0), t)
+        sim.add_plane((0, 0, 0), (0, 0, 1), t)
+        sim.add_particles(x, radius=BOX_RADIUS, material=t, v=v)
+        sim.step(warmup)
+        rates = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            sim.step(steps)
+            rates.append(sim.get_natoms() * steps / (time.perf_counter() - t0))
+        cpu = n * (warmup + repeats * steps) / (time.process_time() - c0)
+        at = sim.extract_atoms()
+        return rates, float(at["x"][:, 2].mean()), sim.extract_variable("ke_trans"), cpu
+
+
+def case_box(n: int, workdir: pathlib.Path, a) -> Result:
+    steps, warmup = box_steps(n, a), box_warmup(a)
+    rates, z_ours, ke_ours, cpu_ours = run_box_ours(n, 1, warmup, steps, a.repeats)
+    mat = Mat()
+    width, x, v = box_state(n, 1)
+    lo, hi = (-0.01, -0.01, -0.01), (width + 0.01, width + 0.01, x[:, 2].max() + 0.1)
+    data = workdir / f"box_{n}.data"
+    write_data(data, x, v, BOX_RADIUS, mat.density, lo, hi)
+    timed = "\n".join([f"run             {steps}"] * a.repeats)
+    text = script("box.in", mat, 5e-5, 0.5 * BOX_RADIUS, f"read_data       {data.name}",
+                  width=width, warmup=warmup, steps=steps, repeats=a.repeats, timed_runs=timed)
+    run = run_liggghts(text, workdir, f"box_{n}", a.timeout)
+    words = run.result().split()
+    z_lig, ke_lig = float(words[4]), float(words[6])
+    lig_rates = [atoms * s / sec for sec, s, atoms in run.loops[1:]]
+    t_end = (warmup + a.repeats * steps) * 5e-5
+    return Result(f"box N={n}", "mean z [m]", z_ours, z_lig, median_rate(rates),
+                  median_rate(lig_rates),
+                  f"t={t_end:.3g}s ke ours {ke_ours:.3g} LIG {ke_lig:.3g} J; "
+                  f"rates ours {[f'{r:.3g}' for r in rates]} LIG {[f'{r:.3g}' for r in lig_rates]}",
+                  cpu_ours=cpu_ours, cpu_lig=n * (warmup + a.repeats * steps) / run.cpu)
+
+
+# ---- case c: heap ------------------------------------------------------------------------------
+HEAP_RADIUS = 0.005
+
+
+@dataclasses.dataclass(frozen=True)
+class HeapSetup:
+    half_width: float      # square plate, half side [m]
+    n: int                 # spheres poured
+    column: float          # radius of the pouring column [m]
+    release: float         # height of the lowest layer of a batch [m]
+    v0: float = 1.0        # downward speed of a batch [m/s]
+    batch_steps: int = 600
+    settle_steps: int = 20000
+    dt: float = 5e-5
+    rim: float = 0.01
+
+
+def heap_setup(quick: bool) -> HeapSetup:
+    if quick:
+        return HeapSetup(half_width=0.07, n=700, column=0.02, release=0.18, settle_steps=10000)
+    return HeapSetup(half_width=0.12, n=3000, column=0.03, release=0.25)
+
+
+def plate_mesh(s: HeapSetup):
+    """A square plate at z = 0 of side 2*half_width with a rim of height s.rim, as a grid of
+    near-square cells so no triangle is thin; returns (vertices (V,3), triangles (T,3))."""
+    verts, tris = [], []
+
+    def quad(p0, p1, p2, p3):  # four corners in order
+        base = len(verts)
+        verts.extend([p0, p1, p2, p3])
+        tris.extend([[base, base + 1, base + 2], [base, base + 2, base + 3]])
+
+    a = s.half_width
+    m = max(1, round(2 * a / 0.02))
+    c = np.linspace(-a, a, m + 1)
+    for i in range(m):
+        for j in range(m):
+            quad((c[i], c[j], 0.0), (c[i + 1], c[j], 0.0), (c[i + 1], c[j + 1], 0.0),
+                 (c[i], c[j + 1], 0.0))
+    h = s.rim
+    k = max(1, round(2 * a / h))
+    e = np.linspace(-a, a, k + 1)
+    for i in range(k):
+        u0, u1 = e[i], e[i + 1]
+        quad((u0, -a, 0), (u1, -a, 0), (u1, -a, h), (u0, -a, h))
+        quad((u0, a, 0), (u1, a, 0), (u1, a, h), (u0, a, h))
+        quad((-a, u0, 0), (-a, u1, 0), (-a, u1, h), (-a, u0, h))
+        quad((a, u0, 0), (a, u1, 0), (a, u1, h), (a, u0, h))
+    v = np.array(verts, dtype=float)
+    t = np.array(tris, dtype=np.int32)
+    # merge duplicate vertices (a closed, shared-edge mesh for both codes)
+    key = np.round(v / 1e-9).astype(np.int64)
+    uniq, inv = np.unique(key, axis=0, return_inverse=True)
+    return uniq * 1e-9, inv.reshape(-1)[t]
+
+
+def write_stl(path: pathlib.Path, v, t) -> None:
+    with open(path, "w") as f:
+        f.write("solid plate\n")
+        for tri in t:
+            p = v[tri]
+            nrm = np.cross(p[1] - p[0], p[2] - p[0])
+            nrm /= np.linalg.norm(nrm)
+            f.write(f"facet normal {nrm[0]:.9g} {nrm[1]:.9g} {nrm[2]:.9g}\n outer loop\n")
+            for q in p:
+                f.write(f"  vertex {q[0]:.12g} {q[1]:.12g} {q[2]:.12g}\n")
+            f.write(" endloop\nendfacet\n")
+        f.write("endsolid plate\n")
+
+
+def heap_batches(s: HeapSetup, seed: int = 7):
+    """Identical batches for both codes: two lattice layers in a disk of radius s.column."""
+    g = np.arange(-s.column, s.column + 1e-12, 0.012)
+    disk = np.array([(x, y) for x in g for y in g if x * x + y * y <= s.column ** 2])
+    rng = np.random.default_rng(seed)
+    batches, left = [], s.n
+    while left > 0:
+        pts = np.concatenate([np.column_stack([disk, np.full(len(disk), s.release + 0.012 * k)])
+                              for k in range(2)])[:left]
+        pts = pts + rng.uniform(-0.001, 0.001, size=pts.shape)
+        batches.append(pts)
+        left -= len(pts)
+    return batches
+
+
+def heap_angle(x, r, s: HeapSetup) -> float:
+    """Angle [deg] of the heap from final positions: in radial bins of one diameter from the
+    plate centre, the highest sphere top; straight-line fit z(rho) over 0.2 a .. a - 1.5 d."""
+    a, d = s.half_width, 2 * HEAP_RADIUS
+    on = (np.abs(x[:, 0]) < a) & (np.abs(x[:, 1]) < a) & (x[:, 2] > -0.005)
+    rho = np.hypot(x[on, 0], x[on, 1])
+    top = x[on, 2] + r[on]
+    edges = np.arange(0.0, a + 1e-12, d)
+    cen, ztop = [], []
+    for lo_, hi_ in zip(edges[:-1], edges[1:]):
+        sel = (rho >= lo_) & (rho < hi_)
+        c = 0.5 * (lo_ + hi_)
+        if sel.any() and 0.2 * a <= c <= a - 1.5 * d:
+            cen.append(c)
+            ztop.append(top[sel].max())
+    if len(cen) < 3:
+        return float("nan")
+    slope = np.polyfit(cen, ztop, 1)[0]
+    return math.degrees(math.atan(-slope))
+
+
+def run_heap_ours(s: HeapSetup, mat: Mat, threads: int = 1, seed: int = 7):
+    v, t = plate_mesh(s)
+    span = s.half_width + 0.1
+    lo, hi = (-span, -span, -0.08), (span, span, s.release + 0.1)
+    batches = heap_batches(s, seed)
+    with Simulation(dt=s.dt, gravity=(0, 0, -GRAVITY), domain=(lo, hi), threads=threads,
+                    skin=0.5 * HEAP_RADIUS) as sim:
+        c0 = time.process_time()
+        typ = sim.add_material(mat.ours())
+        sim.add_mesh(v, t, typ)
+        # sinks where LIGGGHTS loses atoms: below the plate and along the sides of the domain
+        sim.add_sink((lo[0], lo[1], lo[2]), (hi[0], hi[1], -0.05))
+        w = 0.01
+        sim.add_sink((lo[0], lo[1], lo[2]), (lo[0] + w, hi[1], hi[2]))
+        sim.add_sink((hi[0] - w, lo[1], lo[2]), (hi[0], hi[1], hi[2]))
+        sim.add_sink((lo[0], lo[1], lo[2]), (hi[0], lo[1] + w, hi[2]))
+        sim.add_sink((lo[0], hi[1] - w, lo[2]), (hi[0], hi[1], hi[2]))
+        psteps, el = 0.0, 0.0
+        for b in batches:
+            sim.add_particles(b, radius=HEAP_RADIUS, material=typ,
+                              v=np.tile([0.0, 0.0, -s.v0], (len(b), 1)))
+            t0 = time.perf_counter()
+            sim.step(s.batch_steps)
+            el += time.perf_counter() - t0
+            psteps += sim.get_natoms() * s.batch_steps
+        t0 = time.perf_counter()
+        sim.step(s.settle_steps)
+        el += time.perf_counter() - t0
+        psteps += sim.get_natoms() * s.settle_steps
+        cpu = psteps / (time.process_time() - c0)
+        at = sim.extract_atoms()
+        return heap_angle(at["x"], at["radius"], s), psteps / el, len(at["x"]), at, cpu
+
+
+def case_heap(mu_r: float, workdir: pathlib.Path, a, seed: int = 7) -> Result:
+    s = heap_setup(a.quick)
+    mat = Mat(rolling_friction=mu_r)
+    ang_ours, pss_ours, n_ours, at, cpu_ours = run_heap_ours(s, mat, seed=seed)
+    tag = f"heap_mur{mu_r}_seed{seed}"
+    np.savez(workdir / f"{tag}_ours.npz", x=at["x"], radius=at["radius"], v=at["v"])
+    v, t = plate_mesh(s)
+    stl = workdir / "plate.stl"
+    write_stl(stl, v, t)
+    span = s.half_width + 0.1
+    lo, hi = (-span, -span, -0.05), (span, span, s.release + 0.1)
+    lines, first = [], 1
+    for b in heap_batches(s, seed):
+        last = first + len(b) - 1
+        lines += [f"create_atoms    1 single {p[0]!r} {p[1]!r} {p[2]!r} units box" for p in b.tolist()]
+        lines += [f"set             atom {first}*{last} diameter {2 * HEAP_RADIUS!r} density {mat.density!r}",
+                  f"group           fresh id <> {first} {last}",
+                  f"velocity        fresh set 0.0 0.0 {-s.v0!r} units box",
+                  "group           fresh delete",
+                  f"run             {s.batch_steps}"]
+        first = last + 1
+    dump = workdir / f"{tag}.dump"
+    text = script("heap.in", mat, s.dt, 0.5 * HEAP_RADIUS, region_box(lo, hi), stl=stl.name,
+                  v0=s.v0, batch_steps=s.batch_steps, batches="\n".join(lines),
+                  settle_steps=s.settle_steps, dump=dump.name)
+    run = run_liggghts(text, workdir, tag, a.timeout)
+    run.result()
+    xs = read_dump(dump)
+    ang_lig = heap_angle(xs[:, 1:4], xs[:, 4], s)
+    loops = run.loops[:-1]  # the last is `run 0`
+    pss_lig = sum(st * at for _, st, at in loops) / sum(sec for sec, _, _ in loops)
+    return Result(f"heap mu_r={mu_r} s{seed}", "angle [deg]", ang_ours, ang_lig, pss_ours, pss_lig,
+                  f"N poured {s.n}, on plate+fallen: ours {n_ours} left, LIG {len(xs)} left; "
+                  f"diff {ang_ours - ang_lig:+.2f} deg",
+                  cpu_ours=cpu_ours, cpu_lig=sum(st * at for _, st, at in loops) / run.cpu)
+
+
+def read_dump(path: pathlib.Path) -> np.ndarray:
+    lines = path.read_text().splitlines()
+    k = lines.index(next(l for l in lines if l.startswith("ITEM: ATOMS")))
+    return np.array([[float(w) for w in l.split()] for l in lines[k + 1:] if l.strip()])
+
+
+# ---- main ----------------------------------------------------------------------------------------
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true", help="smaller N, fewer steps")
+    ap.add_argument("--cases", default="restitution,box,heap", help="comma list of restitution, box, heap")
+    ap.add_argument("--box-n", default=None, help="comma list of N for the box (default 2000,10000,50000; quick 500,2000)")
+    ap.add_argument("--box-steps", type=int, default=0, help="steps per timed segment (default by N)")
+    ap.add_argument("--box-warmup", type=int, default=0, help="untimed steps first (default 6000, quick 3000)")
+    ap.add_argument("--repeats", type=int, default=3, help="timed segments per box run (median)")
+    ap.add_argument("--mu-r", default="0,0.3", help="comma list of rolling friction for the heap")
+    ap.add_argument("--heap-seeds", default="7", help="comma list of seeds of the heap batches' jitter "
+                    "(one heap is one realisation: its angle scatters by a few degrees)")
+    ap.add_argument("--workdir", default=None, help="where LIGGGHTS scripts and outputs go")
+    ap.add_argument("--timeout", type=float, default=900.0, help="seconds per LIGGGHTS run")
+    a = ap.parse_args(argv)
+    workdir = pathlib.Path(a.workdir or tempfile.mkdtemp(prefix="afrlift_vs_liggghts_"))
+    workdir.mkdir(parents=True, exist_ok=True)
+    print(f"workdir {workdir}; LIGGGHTS: {subprocess.run(['liggghts', '-h'], capture_output=True, text=True).stdout.splitlines()[0]}")
+    cases = [c.strip() for c in a.cases.split(",") if c.strip()]
+    jobs: list[tuple[str, Callable[[], Result]]] = []
+    if "restitution" in cases:
+        jobs += [(f"restitution {e}", (lambda e=e: case_restitution(e, workdir, a))) for e in (0.2, 0.5, 0.9)]
+    if "box" in cases:
+        ns = [int(n) for n in (a.box_n or ("500,2000" if a.quick else "2000,10000,50000")).split(",")]
+        jobs += [(f"box {n}", (lambda n=n: case_box(n, workdir, a))) for n in ns]
+    if "heap" in cases:
+        jobs += [(f"heap {m} seed {sd}", (lambda m=float(m), sd=int(sd): case_heap(m, workdir, a, sd)))
+                 for m in a.mu_r.split(",") for sd in a.heap_seeds.split(",")]
+    results = []
+    for name, job in jobs:
+        before = load()
+        print(f"[{name}] load {before}", flush=True)
+        res = job()
+        res.note += f" [load {before}->{load()}]"
+        print(res.line(), flush=True)
+        results.append(res)
+    print("\n" + HEADER)
+    for res in results:
+        print(res.line())
+    print(f"uptime: {subprocess.run(['uptime'], capture_output=True, text=True).stdout.strip()}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
