@@ -335,6 +335,7 @@ void Simulation::rebuild() {
   carry_pair_history(sorted_keys, sorted_hist);
   const size_t np = pair_i_.size();
   pair_out_.assign(np, ContactOutput::zero());
+  pair_touch_.assign(np, 1);  // so the first force pass clears the history of any pair apart
   build_incidence();
 
   bin_walls(statics_dirty_);
@@ -567,10 +568,11 @@ void Simulation::pair_forces() {
     const double rs = ri + rj;
     const double dist2 = d.squaredNorm();
     if (dist2 >= rs * rs || dist2 == 0.0) {
-      pair_hist_[k].reset();
-      pair_out_[k] = ContactOutput::zero();
+      if (pair_touch_[k]) pair_hist_[k].reset();  // a contact that just ended forgets its history
+      pair_touch_[k] = 0;
       continue;
     }
+    pair_touch_[k] = 1;
     const double dist = std::sqrt(dist2);
     ContactInput c;
     c.n = d / dist;
@@ -605,6 +607,7 @@ void Simulation::particle_forces() {
     if (air_.enabled) f += drag_force(air_, p_.v.col(i), p_.radius[i]);
     for (int e = inc_start_[i]; e < inc_start_[i + 1]; ++e) {
       const int k = inc_item_[e];
+      if (!pair_touch_[k >= 0 ? k : ~k]) continue;
       if (k >= 0) {
         const ContactOutput& o = pair_out_[k];
         f += o.force;

@@ -128,7 +128,8 @@ class Simulation {
   std::vector<int> cell_of_;
   std::vector<int> pair_i_, pair_j_;
   std::vector<ContactHistory> pair_hist_;
-  std::vector<ContactOutput> pair_out_;     // per pair, one record for the gather
+  std::vector<ContactOutput> pair_out_;     // per pair, one record for the gather ...
+  std::vector<uint8_t> pair_touch_;         // ... read only where the pair touches
   std::vector<int> inc_start_, inc_item_;  // per particle: pair index k (i side) or ~k (j side)
   std::vector<TriangleRef> tri_refs_;      // global triangle id -> (mesh, tri)
   CellIndex static_bins_, moving_bins_;
