@@ -1,15 +1,22 @@
 """PNG of the elevator head with the plexiglass window outlined (like the article's Figure 4),
 and optionally a VTK time series of the run for ParaView.
 
-    PYTHONPATH=python python tools/elevator_snapshot.py --speed 1.0 --out snapshots/head \
-        [--vtk snapshots/vtk/head]
+    PYTHONPATH=python python tools/elevator_snapshot.py --speed 1.0 --out-dir snapshots [--no-vtk]
+
+Writes ``<out-dir>/head.png`` (buckets, casing, hood, chute lip, the particles the camera sees
+in the window at one discharge phase, window / reward window / fall-back region outlined) and
+``<out-dir>/vtk/elevator_NNNNN_{particles,meshes}.vtk`` every 0.02 s (ParaView opens the
+numbered files as one time series).
 """
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import pathlib
 import sys
+
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # before the DEM library loads libgomp
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
@@ -21,6 +28,7 @@ from afrlift.elevator import (PSD, MaterialConfig, MeasurementRequest, RunConfig
                               SceneConfig)
 from afrlift.elevator import geometry as geo  # noqa: E402
 from afrlift.elevator.measure import run_measurement  # noqa: E402
+from afrlift.elevator.scene import entry_arc_length  # noqa: E402
 
 
 def draw(record, scene: SceneConfig, out: pathlib.Path, frame_index: int) -> None:
@@ -33,14 +41,16 @@ def draw(record, scene: SceneConfig, out: pathlib.Path, frame_index: int) -> Non
     path = geo.belt_path(scene)
     fig, ax = plt.subplots(figsize=(6, 6))
     # walls
-    for name, (v, tri) in geo.casing_meshes(scene, 0.0, 0.1).items():
-        pts = v[v[:, 1] == 0.0]
-        ax.plot(pts[:, 0], pts[:, 2], "-", color="0.2", lw=2)
+    z_low = scene.fallback_level - 0.05
+    ax.plot([lay.x_back, lay.x_back], [z_low, lay.z_roof], "-", color="0.2", lw=2)  # casing
+    ax.plot([lay.x_lip, lay.x_lip], [z_low, lay.z_lip], "-", color="0.2", lw=2)  # chute lip
+    ax.plot([lay.x_back, lay.x_front, lay.x_front], [lay.z_roof, lay.z_roof, z_low], "-",
+            color="0.2", lw=2)  # hood roof and front wall
     th = np.linspace(0, 2 * math.pi, 200)
     ax.plot(scene.pulley_radius * np.cos(th), scene.pulley_radius * np.sin(th), color="0.5")
     f = record.frames[frame_index]
     # buckets at the frame's time
-    s_entry = scene.lower_loop - scene.head_entry
+    s_entry = entry_arc_length(scene)
     for k in range(int(path.length // scene.pitch)):
         s = s_entry - k * scene.pitch + record.speed * f.time
         p, t, n = geo.frame_at(path, s)
@@ -73,26 +83,37 @@ def draw(record, scene: SceneConfig, out: pathlib.Path, frame_index: int) -> Non
 
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--material", default="wood")
     ap.add_argument("--psd", default="uniform")
+    ap.add_argument("--scene", default="elevator")
     ap.add_argument("--speed", type=float, default=1.0)
-    ap.add_argument("--frame", type=int, default=2)
-    ap.add_argument("--out", default="snapshots/head")
-    ap.add_argument("--vtk", default=None, help="prefix of a VTK time series (every 0.02 s)")
+    ap.add_argument("--buckets", type=int, default=1)
+    ap.add_argument("--frame", type=int, default=2, help="index of the window frame drawn")
+    ap.add_argument("--out-dir", default="snapshots")
+    ap.add_argument("--no-vtk", action="store_true", help="skip the VTK time series")
+    ap.add_argument("--vtk-interval", type=float, default=0.02, help="seconds between VTK files")
     ap.add_argument("--fills", default="fills")
     a = ap.parse_args(argv)
     conf = ROOT / "conf"
-    sc = SceneConfig.from_dict(yaml.safe_load((conf / "scene/elevator.yaml").read_text()))
+    scd = yaml.safe_load((conf / "scene" / f"{a.scene}.yaml").read_text())
+    scd["buckets_measured"] = a.buckets
+    sc = SceneConfig.from_dict(scd)
     req = MeasurementRequest(
         scene=sc, speed=a.speed, run=RunConfig(),
         material=MaterialConfig.from_dict(yaml.safe_load((conf / "material" / f"{a.material}.yaml").read_text())),
         psd=PSD.from_dict(yaml.safe_load((conf / "psd" / f"{a.psd}.yaml").read_text())))
-    if a.vtk:
-        pathlib.Path(a.vtk).parent.mkdir(parents=True, exist_ok=True)
-    rec = run_measurement(req, cache_dir=a.fills, vtk_prefix=a.vtk)
-    draw(rec, sc, pathlib.Path(a.out), min(a.frame, len(rec.frames) - 1))
-    print(f"wrote {pathlib.Path(a.out).with_suffix('.png')}; m_o/m_i = {rec.outlet_share:.3f}")
+    out = pathlib.Path(a.out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    vtk = None if a.no_vtk else str(out / "vtk" / "elevator")
+    rec = run_measurement(req, cache_dir=a.fills, vtk_prefix=vtk, vtk_interval=a.vtk_interval)
+    if not rec.frames:
+        raise SystemExit("the record has no window frames to draw")
+    draw(rec, sc, out / "head.png", min(a.frame, len(rec.frames) - 1))
+    n_vtk = len(list((out / "vtk").glob("*_particles.vtk"))) if vtk else 0
+    print(f"wrote {out / 'head.png'} and {n_vtk} VTK steps under {out / 'vtk'}; "
+          f"m_o/m_i = {rec.outlet_share:.3f}")
 
 
 if __name__ == "__main__":

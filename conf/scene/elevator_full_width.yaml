@@ -16,10 +16,10 @@ lip_clearance: 0.02
 lip_height: -0.3
 chute_width: 0.35
 hood_clearance: 0.08
-fallback_level: -0.7
+fallback_level: -0.45
 chute_sink_drop: 0.1
 head_entry: 0.05
-lower_loop: 1.0
+lower_loop: 0.55
 elevator_height: 1.5
 feed_height: 0.35
 feed_opening: 0.05

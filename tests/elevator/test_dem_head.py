@@ -68,7 +68,9 @@ def test_record_is_reproducible_and_mass_balances(small_request, tmp_path_factor
     assert np.array_equal(r1.outlet_mass, r2.outlet_mass)
     resid = np.asarray(r1.extra["residual_mass"])
     assert np.allclose(r1.outlet_mass + r1.fallback_mass + resid, r1.inlet_mass, rtol=1e-9)
-    # the tracker's outlet equals the chute sink's exact per-tag count
+    # the tracker's outlet equals the chute sink's exact per-tag count, plus what it already
+    # saw committed to the chute (below the lip, past it) that the sink has not taken yet
     chute = r1.extra["sink_check"]["chute"]
-    assert r1.outlet_mass[0] == pytest.approx(chute.get("1", 0.0), rel=1e-9, abs=1e-12)
+    pending = r1.extra["sink_check"]["chute_pending"]["1"]
+    assert r1.outlet_mass[0] == pytest.approx(chute.get("1", 0.0) + pending, rel=1e-9, abs=1e-12)
     assert len(r1.frames) == 2 and r1.frames[0].material == small_request.material.name

@@ -117,6 +117,9 @@ def settle_fill(scene: SceneConfig, material: MaterialConfig, psd: PSD, mass: fl
         sim.add_sink((lo[0] - 1, -1.0, lo[2] - 1), (hi[0] + 1, width + 1.0, -d / 2 - 0.15))
         sim.add_sink((lo[0] - 1, -1.0, lo[2] - 1), (lo[0] + 0.05, width + 1.0, hi[2] + 1))
         sim.add_sink((hi[0] - 0.05, -1.0, lo[2] - 1), (hi[0] + 1, width + 1.0, hi[2] + 1))
+        if not scene.slice:  # what spills past a side plate leaves the open sides of the box
+            sim.add_sink((lo[0] - 1, -1.0, lo[2] - 1), (hi[0] + 1, -0.005, hi[2] + 1))
+            sim.add_sink((lo[0] - 1, width + 0.005, lo[2] - 1), (hi[0] + 1, width + 1.0, hi[2] + 1))
         ins_lo = (-p + 0.004, 0.0 if scene.slice else 0.004, d / 2 + 0.005)
         ins_hi = (-0.004, width if scene.slice else width - 0.004, d / 2 + box_h)
         n_in = sim.insert_box(ins_lo, ins_hi, radii=list(psd.radii),

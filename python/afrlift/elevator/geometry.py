@@ -158,7 +158,7 @@ def belt_path(scene: SceneConfig) -> Path:
     """The belt's centre line: up the up-leg at x = -R_p, clockwise over the head pulley,
     down at x = +R_p, and round a boot pulley (real in full mode, virtual in head mode)."""
     r = scene.pulley_radius
-    low = scene.elevator_height if scene.mode == "full" else scene.lower_loop
+    low = scene.straight_length
     return Path((
         PathLine((-r, -low), (-r, 0.0)),
         PathArc((0.0, 0.0), r, math.pi, -math.pi),
@@ -170,7 +170,7 @@ def belt_path(scene: SceneConfig) -> Path:
 def arc_length_at_head(scene: SceneConfig, theta: float) -> float:
     """Arc length s of the point of the head arc at angle theta from the top [rad]
     (theta = -pi/2: start of the arc on the up-leg; +pi/2: its end on the down-leg)."""
-    low = scene.elevator_height if scene.mode == "full" else scene.lower_loop
+    low = scene.straight_length
     return low + (theta + math.pi / 2) * scene.pulley_radius
 
 
@@ -283,7 +283,7 @@ def head_layout(scene: SceneConfig) -> HeadLayout:
     cs_top = z_lip - scene.chute_sink_drop
     chute_sink = (x_lip, x_front, cs_top - 0.3, cs_top)
     fallback_sink = (x_back, x_lip, z_bottom, z_fb)
-    low = scene.elevator_height if scene.mode == "full" else scene.lower_loop
+    low = scene.straight_length
     z_lo = -(low + r_lip + 0.1)
     return HeadLayout(x_back, x_lip, z_lip, x_front, z_roof, z_bottom, chute_sink, fallback_sink,
                       z_lo, z_roof + 0.1)

@@ -43,8 +43,17 @@ def waiting_time(scene: SceneConfig, v_from: float, v_to: float) -> float:
     """Dynamic waiting time [s] after a speed change v_from -> v_to: the ramp at the belt's
     acceleration, then the ride of a bucket filled at v_to from the feed to the head."""
     ramp = abs(v_to - v_from) / scene.acceleration
-    ride = (scene.elevator_height - scene.feed_height) / v_to
+    ride = (scene.straight_length - scene.feed_height) / v_to
     return ramp + ride
+
+
+def neighbour_skin(scene: SceneConfig, psd, run) -> float:
+    """Neighbour-list skin [m]: ``run.skin_fraction`` of the smallest radius, capped so the
+    periodic slice stays twice the largest contact reach (the core's condition)."""
+    skin = run.skin_fraction * min(psd.radii)
+    if scene.slice:
+        skin = min(skin, 0.5 * scene.width - 2.0 * max(psd.radii) - 1e-4)
+    return max(skin, 0.1 * min(psd.radii))
 
 
 def _frame(atoms: dict, window, material: str, bucket: int, phase: float, t: float) -> WindowFrame:
@@ -89,12 +98,13 @@ def run_measurement(req: MeasurementRequest, cache_dir=None, vtk_prefix=None,
         extra["fill_particles"] = [len(f) for f in fills]
 
     with Simulation(dt=dt, gravity=(0, 0, -theory.G), domain=(lo, hi),
-                    periodic=(False, sc.slice, False), threads=run.threads) as sim:
+                    periodic=(False, sc.slice, False), threads=run.threads,
+                    skin=neighbour_skin(sc, psd, run)) as sim:
         scene = build_scene(sim, sc, mat, psd, v)
         prof, path, lay = scene.profile, scene.path, scene.layout
         s_entry = entry_arc_length(sc)
-        low = sc.elevator_height if sc.mode == "full" else sc.lower_loop
-        s_fb = low + math.pi * sc.pulley_radius - sc.fallback_level + sc.bucket_depth
+        low = sc.straight_length
+        s_fb = low + math.pi * sc.pulley_radius / 2 - sc.lip_height + sc.bucket_depth
         tracker = FateTracker(lay, n_meas, sc.fallback_level)
 
         # which bucket meshes are measured, and when each passes the head entry
@@ -119,7 +129,7 @@ def run_measurement(req: MeasurementRequest, cache_dir=None, vtk_prefix=None,
 
         feed_next = 0.0
         fed: dict[int, float] = {}
-        release = {i: [math.nan, math.nan] for i in range(n_meas)}
+        release = {i: [math.nan, math.nan, math.nan] for i in range(n_meas)}
         frames: list[WindowFrame] = []
         psteps = 0.0
         probe = max(1, int(round(run.probe_interval / dt)))
@@ -175,11 +185,17 @@ def run_measurement(req: MeasurementRequest, cache_dir=None, vtk_prefix=None,
             atoms = sim.extract_atoms()
             tracker.observe(atoms, sim.time)
             _release_angles(scene, measured, tracker, atoms, release, prof)
-            if entered == n_meas and ev >= len(events) and tracker.n_open == 0:
+            if entered == n_meas and ev >= len(events) and (
+                    tracker.n_open == 0 or tracker.resolved_share >= run.resolved_fraction):
                 break
         per = tracker.per_bucket()
         if sc.mode == "head":
+            at = sim.extract_atoms()
+            still = np.isin(tracker.ids, at["id"]) & (tracker.fate == 1)
+            pending = np.bincount(tracker.bucket[still], weights=tracker.mass[still],
+                                  minlength=n_meas)
             extra["sink_check"] = {
+                "chute_pending": {str(i + 1): float(pending[i]) for i in range(n_meas)},
                 "chute": {str(k): float(m) for k, m in sim.sink_masses(scene.chute_sink).items()},
                 "fallback": {str(k): float(m) for k, m in
                              sim.sink_masses(scene.fallback_sink).items()}}
@@ -187,6 +203,7 @@ def run_measurement(req: MeasurementRequest, cache_dir=None, vtk_prefix=None,
     extra["residual_mass"] = per["residual"].tolist()
     extra["release_angle_deg"] = [r[0] for r in release.values()]
     extra["half_release_angle_deg"] = [r[1] for r in release.values()]
+    extra["lip_release_angle_deg"] = [r[2] for r in release.values()]
     return RunRecord(speed=float(v), inlet_mass=per["inlet"], outlet_mass=per["outlet"],
                      fallback_mass=per["fallback"], hood_mass=per["hood"], frames=frames,
                      window=window, config=req.to_dict(), key=req.key(), sim_time=sim_time,
@@ -195,13 +212,15 @@ def run_measurement(req: MeasurementRequest, cache_dir=None, vtk_prefix=None,
 
 
 def _release_angles(scene, measured, tracker, atoms, release, prof) -> None:
-    """Record, per bucket, the bucket angle [deg] when 2 % and 50 % of its mass have left it."""
+    """Record, per bucket, the bucket angle [deg] when 2 % and 50 % of its mass have left it,
+    and when the first particle has crossed the lip (its centre more than one radius farther
+    out from the belt than the lip, the bucket's outermost point)."""
     if tracker.ids.size == 0:
         return
     order = np.argsort(atoms["id"])
     sid = atoms["id"][order]
     for i, rel in release.items():
-        if not math.isnan(rel[1]):
+        if not (math.isnan(rel[1]) or math.isnan(rel[2])):
             continue
         sel = tracker.bucket == i
         if not sel.any():
@@ -216,9 +235,11 @@ def _release_angles(scene, measured, tracker, atoms, release, prof) -> None:
         held = mass[present][prof.contains(a, nn, margin=-(r + 0.01))].sum()
         left = 1.0 - held / mass.sum()
         ang = math.degrees(math.atan2(p[0], p[1]))
+        if math.isnan(rel[2]) and np.any(nn > prof.projection + r):
+            rel[2] = ang
         if math.isnan(rel[0]) and left >= 0.02:
             rel[0] = ang
-        if left >= 0.5:
+        if math.isnan(rel[1]) and left >= 0.5:
             rel[1] = ang
 
 
@@ -227,7 +248,7 @@ def _feed(sim, scene, req: MeasurementRequest, fed: dict, dt: float) -> None:
     m_dot * pitch / v per bucket (what the feed delivers while one bucket passes)."""
     sc = req.scene
     target = fill_mass(req)
-    z_feed = -sc.elevator_height + sc.feed_height
+    z_feed = -sc.straight_length + sc.feed_height
     prof = scene.profile
     for k in range(len(scene.bucket_meshes)):
         p, t, n = scene.bucket_frame(k)

@@ -11,7 +11,7 @@ from afrlift.elevator.material import MaterialConfig
 from afrlift.elevator.psd import PSD
 from afrlift.elevator.scene_config import SceneConfig
 
-CODE_VERSION = "elevator-1"
+CODE_VERSION = "elevator-2"
 """Bump when a change to the scene, the measurement or the DEM changes what a request yields."""
 
 
@@ -19,8 +19,9 @@ CODE_VERSION = "elevator-1"
 class RunConfig:
     """Numerical settings of a measurement (part of the key: they change the result)."""
 
-    dt_fraction: float = 0.12
-    """DEM step as a fraction of the Rayleigh time of the smallest sphere [-]."""
+    dt_fraction: float = 0.2
+    """DEM step as a fraction of the Rayleigh time of the smallest sphere [-] (0.15–0.25 is
+    usual DEM practice; the core refuses more than 0.3 of min(Rayleigh, Hertz))."""
     threads: int = 1
     """OpenMP threads of the DEM core (1 by default: on a shared, busy machine OpenMP threads
     wait on each other and run slower than one)."""
@@ -38,6 +39,12 @@ class RunConfig:
     """Hard cap of simulated time [s]."""
     feed_interval: float = 0.05
     """Full mode: seconds between feed batches into a passing bucket [s]."""
+    resolved_fraction: float = 0.995
+    """Stop once this share of the measured buckets' mass has a fate (outlet or fall-back);
+    the rest is reported as residual [-] (1.0: wait for every particle)."""
+    skin_fraction: float = 1.0
+    """Neighbour-list skin as a fraction of the smallest radius [-] (capped by the slice
+    width). Larger: fewer neighbour rebuilds (the moving buckets force them), more pairs."""
 
     def __post_init__(self) -> None:
         o = "RunConfig"
@@ -50,6 +57,8 @@ class RunConfig:
         check_range(o, "flight_margin", self.flight_margin, 0.0, 10.0)
         check_range(o, "max_time", self.max_time, 0.1, 1000.0)
         check_range(o, "feed_interval", self.feed_interval, 0.001, 1.0)
+        check_range(o, "resolved_fraction", self.resolved_fraction, 0.9, 1.0)
+        check_range(o, "skin_fraction", self.skin_fraction, 0.1, 4.0)
 
     @classmethod
     def from_dict(cls, d: dict) -> "RunConfig":
@@ -95,6 +104,8 @@ class MeasurementRequest:
     def key(self) -> str:
         """Stable hash of the request and the code version (hex, 32 characters)."""
         from afrlift import __version__
-        payload = {"request": self.to_dict(), "code": CODE_VERSION, "afrlift": __version__}
+        request = self.to_dict()
+        request["run"].pop("threads")  # the core gives the same bits for any thread count
+        payload = {"request": request, "code": CODE_VERSION, "afrlift": __version__}
         text = json.dumps(payload, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode("utf-8")).hexdigest()[:32]

@@ -147,7 +147,7 @@ def build_scene(sim, scene: SceneConfig, material: MaterialConfig, psd: PSD, spe
     else:
         # down-leg side at the fall-back level; the up-leg side only at the boot
         out.fallback_sink = sim.add_sink((0.0, ylo, fz0), (fx1, yhi, fz1))
-        zb = -scene.elevator_height - scene.pulley_radius
+        zb = -scene.straight_length - scene.pulley_radius
         out.extra_sinks["boot"] = sim.add_sink((fx0, ylo, layout.z_domain_low + 0.01),
                                                (fx1, yhi, zb))
     return out
@@ -156,5 +156,5 @@ def build_scene(sim, scene: SceneConfig, material: MaterialConfig, psd: PSD, spe
 def entry_arc_length(scene: SceneConfig) -> float:
     """Arc length where head-mode buckets receive their fill: ``head_entry`` below the pulley
     centre on the up-leg (the same place full mode weighs m_i)."""
-    low = scene.elevator_height if scene.mode == "full" else scene.lower_loop
+    low = scene.straight_length
     return low - scene.head_entry

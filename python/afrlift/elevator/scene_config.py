@@ -56,15 +56,17 @@ class SceneConfig:
     """Horizontal opening of the chute from the lip to the hood's front wall [m]."""
     hood_clearance: float = 0.08
     """Gap between the bucket lip circle and the hood roof [m]."""
-    fallback_level: float = -0.70
-    """Top of the fall-back sink in the casing, relative to the pulley centre [m]."""
+    fallback_level: float = -0.45
+    """Top of the fall-back sink in the casing, relative to the pulley centre [m]. Material
+    inside the casing (up-leg side of the chute lip) this far below the lip cannot reach the
+    chute any more, so it is counted and removed here (0.15 m below the default lip)."""
     chute_sink_drop: float = 0.10
     """The chute sink begins this far below the lip [m]."""
     head_entry: float = 0.05
     """Head mode: buckets receive their fill this far below the pulley centre on the up-leg [m]."""
-    lower_loop: float = 1.00
+    lower_loop: float = 0.55
     """Head mode: length of the straight legs below the pulley centre before the belt turns
-    around a virtual boot pulley [m]."""
+    around a virtual boot pulley [m] (a lower bound: see ``straight_length``)."""
     elevator_height: float = 1.5
     """Full mode: boot-to-head pulley centre distance [m]."""
     feed_height: float = 0.35
@@ -130,6 +132,16 @@ class SceneConfig:
     def width(self) -> float:
         """Simulated width across y [m]."""
         return self.slice_width if self.slice else self.bucket_width
+
+    @property
+    def straight_length(self) -> float:
+        """Length of the straight legs of the simulated belt loop [m]: ``lower_loop`` (head mode)
+        or ``elevator_height`` (full mode), lengthened so that the loop is a whole number of
+        pitches and every bucket has its neighbours at exactly one pitch."""
+        nominal = self.elevator_height if self.mode == "full" else self.lower_loop
+        arcs = 2.0 * math.pi * self.pulley_radius
+        n = math.ceil((2.0 * nominal + arcs) / self.pitch - 1e-9)
+        return 0.5 * (n * self.pitch - arcs)
 
     @property
     def lip_radius(self) -> float:

@@ -146,3 +146,39 @@ def first_release_angle(profile: BucketProfile, speed: float, pulley_radius: flo
                         released: float = 0.02, g: float = G) -> float:
     """Bucket angle [rad] at which the first ``released`` fraction of the fill has left."""
     return release_curve(profile, speed, pulley_radius, fill, g=g).angle_at(released)
+
+
+def lip_release_angle(profile: BucketProfile, speed: float, pulley_radius: float,
+                      friction: float = 0.0, g: float = G, theta=None) -> float:
+    """Bucket angle [rad from the top] at which material resting at the lip, on the inside of
+    the front plate, is first pushed out past the lip.
+
+    At the lip L (radius r_L from the pulley centre) the resultant of gravity and the
+    centrifugal force is F = omega^2 L + (0, -g). With u the front plate's direction from its
+    foot C to the lip and e its normal pointing out of the bucket, the material presses on the
+    plate (F.e > 0) and slides out over the lip once F.u > friction * F.e (Coulomb against the
+    plate). The faster the belt, the larger the centrifugal part and the earlier (smaller
+    theta) this happens; in the gravity regime F.e turns negative first and the material falls
+    back off the plate instead: NaN is returned when no angle in ``theta`` (default the head
+    arc, -90..90 deg) satisfies the condition.
+    """
+    if theta is None:
+        theta = np.radians(np.arange(-90.0, 90.01, 0.25))
+    theta = np.asarray(theta, float)
+    omega = angular_speed(speed, pulley_radius)
+    b, c, lip, top = profile.corners
+    u = (lip - c) / np.linalg.norm(lip - c)
+    e = np.array([-u[1], u[0]])
+    if np.dot(e, profile.corners.mean(axis=0) - c) > 0:
+        e = -e
+    anc, tan, nrm = bucket_frame(theta, pulley_radius)
+    lx = anc[:, 0] + lip[0] * tan[:, 0] + lip[1] * nrm[:, 0]
+    lz = anc[:, 1] + lip[0] * tan[:, 1] + lip[1] * nrm[:, 1]
+    fx, fz = omega ** 2 * lx, omega ** 2 * lz - g
+    fa = fx * tan[:, 0] + fz * tan[:, 1]
+    fn = fx * nrm[:, 0] + fz * nrm[:, 1]
+    along = fa * u[0] + fn * u[1]
+    press = fa * e[0] + fn * e[1]
+    ok = (press > 0) & (along > friction * press)
+    idx = np.nonzero(ok)[0]
+    return float(theta[idx[0]]) if idx.size else math.nan

@@ -1,8 +1,10 @@
 """Where each bucket's material goes: outlet (chute), fall-back, hood contact, residual.
 
 The tracker follows particle ids sampled every probe. A particle is *outlet* when it vanishes
-into the chute sink, *fallback* when it vanishes into a casing sink or is seen below the
-fall-back level inside the casing (up-leg side of the chute lip); a vanished particle is put
+into the chute sink or is seen in the chute below the lip, too slow upward to fly back over it;
+*fallback* when it vanishes into a casing sink or is seen below the
+fall-back level, or below the chute lip with no upward speed left to fly over it, inside the
+casing (the up-leg side of the lip: the article's red region); a vanished particle is put
 in the sink nearest to where it was last seen. *hood* when it is ever seen
 within its radius plus ``hood_zone`` of the hood (roof, or front wall above the lip) — a flag
 beside its fate, not a fate. What is still unresolved at the end is *residual*.
@@ -83,9 +85,24 @@ class FateTracker:
             touch = (x[:, 2] >= lay.z_roof - reach) | (
                 (x[:, 0] >= lay.x_front - reach) & (x[:, 2] > lay.z_lip))
             self.hood[idx] |= touch
-            fell = (self.fate[idx] == OPEN) & (x[:, 2] < self.fallback_level) & (x[:, 0] < lay.x_lip)
+            vz = np.maximum(atoms["v"][rows, 2], 0.0)
+            apex = x[:, 2] + vz * vz / (2.0 * 9.81)  # highest it can still fly (no drag)
+            below = (x[:, 2] < self.fallback_level) | (apex < lay.z_lip - r)
+            fell = (self.fate[idx] == OPEN) & below & (x[:, 0] < lay.x_lip - r)
             self.fate[idx[fell]] = FALLBACK
             self.fate_time[idx[fell]] = time
+            # in the chute below the lip, too slow upward to fly back over it: outlet (the
+            # chute sink takes it a little later)
+            chute = (self.fate[idx] == OPEN) & (apex < lay.z_lip - r) & (
+                x[:, 0] > lay.x_lip + r) & (x[:, 0] < lay.x_front)
+            self.fate[idx[chute]] = OUTLET
+            self.fate_time[idx[chute]] = time
+
+    @property
+    def resolved_share(self) -> float:
+        """Share of the followed mass that has a fate [-] (1.0 when nothing is followed)."""
+        total = float(self.mass.sum())
+        return 1.0 if total <= 0 else float(self.mass[self.fate != OPEN].sum()) / total
 
     @property
     def n_open(self) -> int:
