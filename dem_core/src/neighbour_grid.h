@@ -30,11 +30,16 @@ class CellGrid {
   const Vec3& length() const { return len_; }
   const std::array<bool, 3>& periodic() const { return periodic_; }
   double cell_size() const { return cell_size_; }
-  // Minimum-image separation on periodic axes.
+  // Minimum-image separation on periodic axes. Positions are wrapped at each build and move
+  // less than a skin between builds, so one conditional shift suffices (no rounding call in
+  // the innermost loops).
   Vec3 separation(const Vec3& a, const Vec3& b) const {
     Vec3 d = a - b;
     for (int k = 0; k < 3; ++k)
-      if (periodic_[k]) d[k] -= len_[k] * std::nearbyint(d[k] / len_[k]);
+      if (periodic_[k]) {
+        if (d[k] > 0.5 * len_[k]) d[k] -= len_[k];
+        else if (d[k] < -0.5 * len_[k]) d[k] += len_[k];
+      }
     return d;
   }
   // The cell coordinates along axis k within `reach` cells of c, each once.

@@ -277,7 +277,6 @@ void Simulation::setup_grid() {
   grid_.setup(lo_, hi_, periodic_, 2.0 * rmin + skin_);
   cells_.resize(grid_.count());
   static_bins_.resize(grid_.count());
-  moving_bins_.resize(grid_.count());
   for (int k = 0; k < 3; ++k) {
     if (periodic_[k] && hi_[k] - lo_[k] < 2.0 * (2.0 * rmax + skin_)) {
       std::ostringstream s;
@@ -416,10 +415,44 @@ void Simulation::bin_walls(bool statics) {
       if (!mesh.is_plane && !mesh.moving()) n_static += mesh.triangles.size();
     tri_refs_.resize(n_static);
   }
+  // Moving triangles (buckets) move every step and are re-found at every build: rather than
+  // binning each into the cells of its box, each particle keeps the moving triangles within
+  // its reach r_i + skin, found through the meshes' bounding boxes.
+  struct Box {
+    Vec3 lo, hi;
+    size_t first, last;
+  };
   std::vector<std::array<Vec3, 3>> corners;
   std::vector<int> ids;
-  collect(true, corners, ids);
-  bin_triangles(grid_, corners, ids, inflate, &cells_, moving_bins_);
+  std::vector<Box> boxes;
+  for (size_t m = 0; m < meshes_.size(); ++m) {
+    const Mesh& mesh = meshes_[m];
+    if (mesh.is_plane || !mesh.moving()) continue;
+    const size_t first = corners.size();
+    for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+      const auto& tri = mesh.triangles[t];
+      corners.push_back({mesh.vertices.col(tri[0]), mesh.vertices.col(tri[1]), mesh.vertices.col(tri[2])});
+      ids.push_back(static_cast<int>(tri_refs_.size()));
+      tri_refs_.push_back({static_cast<int>(m), static_cast<int>(t)});
+    }
+    boxes.push_back({mesh.vertices.rowwise().minCoeff(), mesh.vertices.rowwise().maxCoeff(), first, corners.size()});
+  }
+  const size_t n = p_.size();
+  moving_start_.assign(n + 1, 0);
+  moving_items_.clear();
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3 x = p_.x.col(i);
+    const double reach = p_.radius[i] + skin_;
+    for (const Box& b : boxes) {
+      if ((x.array() < b.lo.array() - reach).any() || (x.array() > b.hi.array() + reach).any()) continue;
+      for (size_t t = b.first; t < b.last; ++t) {
+        const auto& c = corners[t];
+        if ((x - closest_point_on_triangle(x, c[0], c[1], c[2]).point).squaredNorm() <= reach * reach)
+          moving_items_.push_back(ids[t]);
+      }
+    }
+    moving_start_[i + 1] = static_cast<int>(moving_items_.size());
+  }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -665,7 +698,7 @@ void Simulation::wall_contacts(int i, Vec3& force, Vec3& torque, Vec3& roll,
   };
   const int cell = cell_of_[i];
   for (int e = static_bins_.begin(cell); e < static_bins_.end(cell); ++e) consider(static_bins_.item(e));
-  for (int e = moving_bins_.begin(cell); e < moving_bins_.end(cell); ++e) consider(moving_bins_.item(e));
+  for (int e = moving_start_[i]; e < moving_start_[i + 1]; ++e) consider(moving_items_[e]);
   const uint32_t near = near_planes_[i];
   for (size_t k = 0; near != 0u && k < planes_.size(); ++k) {
     if (k < 32 && !(near & (1u << k))) continue;

@@ -132,7 +132,8 @@ class Simulation {
   std::vector<uint8_t> pair_touch_;         // ... read only where the pair touches
   std::vector<int> inc_start_, inc_item_;  // per particle: pair index k (i side) or ~k (j side)
   std::vector<TriangleRef> tri_refs_;      // global triangle id -> (mesh, tri)
-  CellIndex static_bins_, moving_bins_;
+  CellIndex static_bins_;                  // static triangles by cell
+  std::vector<int> moving_start_, moving_items_;  // moving triangles by particle (CSR)
   std::vector<int> planes_;
   std::vector<uint32_t> near_planes_;      // per particle: bit k set if plane k may touch it
   std::vector<Vec3Array> mesh_at_build_;
