@@ -24,6 +24,9 @@ class DemError(RuntimeError):
         super().__init__(message)
         self.code = code
 
+    def __reduce__(self):  # so the error survives a process pool with its message
+        return type(self), (self.code, str(self))
+
 
 class DemArgumentError(DemError, ValueError):
     """The core rejected an argument (status DEM_ERR_ARGUMENT)."""
