@@ -1,0 +1,15 @@
+# Equation (1) of the article (Section 2.2.4); every constant is a config value.
+eps_px: 30.0            # DBSCAN radius at 496 x 320 (scaled with the resolution)
+reference_width: 496
+reference_height: 320
+min_samples: 5
+remove_outliers: true
+red_threshold: 0.30     # penalty when more than 30 % of the window's material is in the red region
+penalty_offset: -2.0
+base_offset: -1.0
+share_weight: 0.9
+speed_weight: 0.1
+success_reward: 2.0
+success_ratio: 0.95     # success when m_o >= 0.95 m_i
+speed_min: 0.5
+speed_max: 2.0

@@ -1,0 +1,203 @@
+"""The two picklable callables the control stage needs (docs/control.md, "Wiring"):
+
+* :class:`StoreMeasure` ``(context, speed) -> RunRecord``: an ``afrlift.control``
+  ElevatorContext and a belt speed become an ``afrlift.elevator`` MeasurementRequest, served by
+  ``OutcomeStore(root).get_or_run`` (simulated once, then read from disk by every process).
+* :class:`RecordMasks` ``(record) -> [mask (H, W) bool]``: the record's window frames rendered
+  by the vision compositor (Algorithm 2) and segmented by the trained Segmenter, or the
+  compositor's ground truth. Sprite bank, compositor and network are built lazily in each
+  worker process (never pickled); masks are cached on disk by content (record key + everything
+  that determines the images and the network), so a rerun or a reward sweep segments nothing.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import pathlib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from afrlift._atomic import atomic_path
+from afrlift.control.context import ElevatorContext
+from afrlift.elevator import PSD, Infeed, MeasurementRequest, OutcomeStore, RunRecord
+
+
+def content_key(obj, n: int = 16) -> str:
+    """Stable short hash of a JSON-serialisable object (keys sorted)."""
+    text = json.dumps(obj, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:n]
+
+
+def sha256_file(path: str | os.PathLike) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+@dataclass(frozen=True)
+class StoreMeasure:
+    """``measure(context, speed) -> RunRecord`` through the outcome store at ``store_root``."""
+
+    store_root: str
+    scene: object
+    materials: tuple
+    """(name, MaterialConfig) pairs; a context's material picks one by name."""
+    radii: tuple
+    dem: object
+    seed: int = 0
+
+    @classmethod
+    def from_plan(cls, plan) -> "StoreMeasure":
+        return cls(store_root=str(plan.store_dir), scene=plan.scene,
+                   materials=tuple(sorted(plan.materials.items())), radii=tuple(plan.psd.radii),
+                   dem=plan.dem, seed=plan.seed)
+
+    def request(self, context: ElevatorContext, speed: float) -> MeasurementRequest:
+        mats = dict(self.materials)
+        if context.material not in mats:
+            raise ValueError(f"context material {context.material!r} has no material config; "
+                             f"allowed: {sorted(mats)}")
+        return MeasurementRequest(scene=self.scene, material=mats[context.material],
+                                  psd=PSD(fractions=tuple(context.psd), radii=self.radii, basis="mass"),
+                                  infeed=Infeed(float(context.infeed_rate), "m/s"),
+                                  speed=round(float(speed), 6), seed=self.seed, run=self.dem)
+
+    def __call__(self, context: ElevatorContext, speed: float) -> RunRecord:
+        return OutcomeStore(self.store_root).get_or_run(self.request(context, speed))
+
+    def cached(self, context: ElevatorContext, speed: float) -> bool:
+        return self.request(context, speed) in OutcomeStore(self.store_root)
+
+
+@dataclass(frozen=True)
+class RenderSpec:
+    """How a record's frames become camera images (all of it is part of the masks' key)."""
+
+    width: int
+    height: int
+    sprites_per_material: int
+    sprite_seed: int
+    sprite_cache: str
+    photos: tuple = ()
+    """(material, folder) pairs of the user's own photos; empty = procedural sprites."""
+    style: str = "training"
+    """'training' or 'shifted' StyleRanges."""
+    seed: int = 0
+
+    def key_dict(self) -> dict:
+        return {"w": self.width, "h": self.height, "sprites": self.sprites_per_material,
+                "sprite_seed": self.sprite_seed, "photos": list(self.photos), "style": self.style,
+                "seed": self.seed, "v": 1}
+
+    def bank(self):
+        from afrlift.vision import folder_sprite_bank, procedural_sprite_bank
+        if self.photos:
+            return folder_sprite_bank(dict(self.photos))
+        return procedural_sprite_bank(self.sprites_per_material, seed=self.sprite_seed,
+                                      cache_dir=self.sprite_cache)
+
+
+class RecordRenderer:
+    """Renders every frame of a record (seeded by the record's key): images and truth masks."""
+
+    def __init__(self, spec: RenderSpec) -> None:
+        self.spec = spec
+        self._bank = None
+        self._comps: dict = {}
+
+    def __getstate__(self):
+        return {"spec": self.spec}
+
+    def __setstate__(self, state):
+        self.__init__(state["spec"])
+
+    def render(self, record: RunRecord, frame_ids=None) -> tuple[list[np.ndarray], list[np.ndarray]]:
+        from afrlift.vision import Compositor, StyleRanges, WindowCamera
+        if self._bank is None:
+            self._bank = self.spec.bank()
+        comp = self._comps.get(record.window)
+        if comp is None:
+            comp = self._comps[record.window] = Compositor(
+                WindowCamera(record.window, self.spec.width, self.spec.height), self._bank)
+        style = StyleRanges.training() if self.spec.style == "training" else StyleRanges.shifted()
+        ids = range(len(record.frames)) if frame_ids is None else frame_ids
+        images, masks = [], []
+        for k in ids:
+            rng = np.random.default_rng([self.spec.seed, int(str(record.key or "0")[:12] or "0", 16), k])
+            img, m = comp.render(record.frames[k], style.sample(rng), rng)
+            images.append(img)
+            masks.append(m)
+        return images, masks
+
+
+@dataclass
+class RecordMasks:
+    """``masks(record) -> list of (H, W) bool``, picklable for A3C's worker processes.
+
+    ``source``: 'segmenter' (``checkpoint`` is the trained network's best.pt) or 'truth'.
+    ``cache_dir``: masks are kept there as ``<key>/<record key>.npz``.
+    """
+
+    source: str
+    render: RenderSpec
+    cache_dir: str
+    checkpoint: str = ""
+    checkpoint_sha256: str = ""
+    num_threads: int = 1
+    _renderer: object = field(default=None, repr=False, compare=False)
+    _segmenter: object = field(default=None, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if self.source not in ("segmenter", "truth"):
+            raise ValueError(f"RecordMasks.source = {self.source!r}; allowed: 'segmenter', 'truth'")
+        if self.source == "segmenter" and not self.checkpoint:
+            raise ValueError("RecordMasks.source = 'segmenter' needs a checkpoint path")
+        if self.source == "segmenter" and not self.checkpoint_sha256:
+            self.checkpoint_sha256 = sha256_file(self.checkpoint)
+
+    def __getstate__(self):
+        d = dict(self.__dict__)
+        d["_renderer"] = d["_segmenter"] = None
+        return d
+
+    @property
+    def key(self) -> str:
+        return content_key({"source": self.source, "render": self.render.key_dict(),
+                            "net": self.checkpoint_sha256 if self.source == "segmenter" else ""})
+
+    def _path(self, record: RunRecord) -> pathlib.Path:
+        return pathlib.Path(self.cache_dir) / self.key / f"{record.key}.npz"
+
+    def images_and_truth(self, record: RunRecord):
+        if self._renderer is None:
+            self._renderer = RecordRenderer(self.render)
+        return self._renderer.render(record)
+
+    def predict(self, images: list[np.ndarray]) -> list[np.ndarray]:
+        if self._segmenter is None:
+            from afrlift.vision import Segmenter
+            self._segmenter = Segmenter.from_checkpoint(self.checkpoint, num_threads=self.num_threads)
+        return list(self._segmenter.predict(np.stack(images))) if images else []
+
+    def __call__(self, record: RunRecord) -> list[np.ndarray]:
+        p = self._path(record)
+        if record.key and p.exists():
+            try:
+                with np.load(p, allow_pickle=False) as z:
+                    n, h, w = (int(v) for v in z["shape"])
+                    bits = np.unpackbits(z["bits"])[: n * h * w]
+                return list(bits.reshape(n, h, w).astype(bool))
+            except (OSError, ValueError, KeyError):
+                pass
+        images, truth = self.images_and_truth(record)
+        masks = truth if self.source == "truth" else self.predict(images)
+        if record.key:
+            arr = np.stack(masks) if masks else np.zeros((0, self.render.height, self.render.width), bool)
+            p.parent.mkdir(parents=True, exist_ok=True)
+            with atomic_path(p) as tmp, open(tmp, "wb") as fh:
+                np.savez_compressed(fh, shape=np.array(arr.shape), bits=np.packbits(arr.ravel()))
+        return [np.asarray(m, bool) for m in masks]

@@ -1,0 +1,129 @@
+"""Config composition and validation: unknown keys, wrong types and out-of-range values fail at
+start-up naming the key, the value and the allowed range; every experiment composes."""
+from __future__ import annotations
+
+import pickle
+import subprocess
+import sys
+
+import pytest
+from omegaconf import OmegaConf
+
+from orchestrator.adapters import RecordMasks, RenderSpec, StoreMeasure, content_key
+from orchestrator.build import ConfigError, build_plan
+
+from conftest import ROOT, TINY, compose_cfg
+
+
+def plan_of(overrides, tmp_path=None):
+    cfg = compose_cfg(overrides, tmp_path)
+    return build_plan(OmegaConf.to_container(cfg, resolve=True), ROOT)
+
+
+@pytest.mark.parametrize("experiment", ["wood", "paper", "sweep", "reward_sweep"])
+@pytest.mark.parametrize("scale", ["laptop", "full"])
+def test_every_experiment_composes_and_builds_at_both_scales(experiment, scale, tmp_path):
+    plan = plan_of([f"+experiment={experiment}", f"scale={scale}"], tmp_path)
+    assert plan.experiment == experiment
+    assert plan.store_dir == (tmp_path / "outcomes").resolve()
+
+
+def test_laptop_is_the_default_scale_with_one_context_on_the_005_grid(tmp_path):
+    plan = plan_of(["+experiment=wood"], tmp_path)
+    assert plan.scene.buckets_measured == 1 and plan.scene.slice
+    assert plan.env.speed_grid == 0.05 and len(plan.env.grid()) == 31
+    assert [c.material for c in plan.training_contexts] == ["wood"]
+    assert plan.training_contexts[0].psd == (0.21, 0.17, 0.62)
+    assert [s.name for s in plan.scenarios][:1] == ["table4_wood"]
+    # physics untouched by the scale: the article's radii and the material file
+    assert plan.psd.radii == (0.03, 0.015, 0.005)
+    assert plan.materials["wood"].density == 600.0
+
+
+def test_full_scale_has_the_articles_sizes(tmp_path):
+    plan = plan_of(["+experiment=wood", "scale=full"], tmp_path)
+    assert plan.scene.buckets_measured == 5 and not plan.scene.slice          # 5 buckets, full width
+    d = plan.vision["data"]
+    assert (d["width"], d["height"], d["train_images"], d["test_images"]) == (496, 320, 3380, 820)  # Table 1
+    assert plan.train.model_kwargs == {"width": 64} and plan.train.epochs == 30 and plan.train.lr == 1e-3
+    a = plan.a3c                                                               # Table 2
+    assert (a.processes, a.episodes_per_process, a.max_steps, a.lr, a.gamma, a.hidden) == (10, 22, 25, 1e-3, 0.99, 32)
+    assert len([s for s in plan.scenarios if s.name.startswith("random")]) == 20
+    assert type(plan.contexts).__name__ == "DirichletContexts"
+
+
+def test_transunet_group_uses_the_articles_learning_rate(tmp_path):
+    plan = plan_of(["+experiment=paper", "vision=transunet"], tmp_path)
+    assert plan.train.model == "transunet" and plan.train.lr == 1e-4
+    assert plan.train.model_kwargs["widths"] == [8, 16, 32]            # laptop: a small one
+    full = plan_of(["+experiment=paper", "vision=transunet", "scale=full"], tmp_path)
+    assert full.train.model_kwargs == {} and full.train.epochs == 30   # article size
+    assert [c.material for c in plan.training_contexts] == ["paper"]
+    assert plan.training_contexts[0].psd == (0.43, 0.05, 0.52)
+
+
+def test_unknown_key_fails_at_composition_naming_it():
+    with pytest.raises(Exception) as exc:
+        compose_cfg(["+experiment=wood", "scene.slice_widht=0.2"])
+    assert "slice_widht" in str(exc.value)
+
+
+def test_wrong_type_fails_at_composition_naming_key_and_value():
+    with pytest.raises(Exception) as exc:
+        compose_cfg(["+experiment=wood", "rl.env.speed_grid=fast"])
+    assert "speed_grid" in str(exc.value) and "fast" in str(exc.value)
+
+
+@pytest.mark.parametrize("override, words", [
+    ("scene.slice_width=0.01", ["scene", "slice_width", "0.01", "allowed range"]),
+    ("materials.wood.restitution=1.5", ["materials.wood", "restitution", "1.5", "allowed range"]),
+    ("reward.red_threshold=1.2", ["reward", "red_threshold", "1.2", "allowed range"]),
+    ("rl.a3c.processes=0", ["rl.a3c", "processes", "0", "[1, 1024]"]),
+    ("vision.train.lr=-1", ["vision.train", "lr", "-1", "(0.0, 1.0]"]),
+    ("psd.fractions=[0.5,0.6,0.1]", ["psd", "fractions", "sum"]),
+    ("rl.env.speed_grid=0.5", ["evaluation.sweep_step", "0.05", "multiple"]),
+    ("stages=[fill,train]", ["stages", "train", "allowed"]),
+    ("rl.contexts.materials=[coal]", ["rl.contexts.materials", "coal", "allowed"]),
+    ("vision.data.height=100", ["vision.data.height", "100", "multiple of 16"]),
+    ("vision.mask_source=camera", ["vision.mask_source", "camera", "segmenter"]),
+])
+def test_out_of_range_value_fails_before_any_stage_naming_key_value_and_range(override, words, tmp_path):
+    with pytest.raises(ConfigError) as exc:
+        plan_of(["+experiment=wood", override], tmp_path)
+    msg = str(exc.value)
+    for w in words:
+        assert w in msg, (w, msg)
+
+
+def test_library_imports_without_hydra_or_omegaconf():
+    code = ("import sys, afrlift.elevator, afrlift.vision, afrlift.reward, afrlift.control;"
+            "bad = [m for m in ('hydra', 'omegaconf') if m in sys.modules];"
+            "assert not bad, bad")
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
+
+
+def test_measure_maps_context_to_request_and_pickles(tmp_path):
+    from afrlift.control import ElevatorContext
+    plan = plan_of(["+experiment=wood", *TINY], tmp_path)
+    m = pickle.loads(pickle.dumps(StoreMeasure.from_plan(plan)))
+    req = m.request(ElevatorContext("paper", (0.43, 0.05, 0.52), 0.5), 1.2500000001)
+    assert req.material.name == "paper" and req.material.density == 80.0
+    assert req.psd.fractions == (0.43, 0.05, 0.52) and req.psd.basis == "mass"
+    assert req.infeed.value == 0.5 and req.infeed.unit == "m/s" and req.speed == 1.25
+    assert req.scene == plan.scene and req.run == plan.dem
+    assert not m.cached(ElevatorContext("wood", (0.21, 0.17, 0.62)), 1.0)
+
+
+def test_masks_adapter_pickles_without_its_lazy_state(tmp_path):
+    spec = RenderSpec(64, 40, 4, 0, str(tmp_path))
+    masks = RecordMasks("truth", spec, str(tmp_path))
+    masks._renderer = object()          # unpicklable-ish state is dropped
+    again = pickle.loads(pickle.dumps(masks))
+    assert again._renderer is None and again.key == masks.key
+    with pytest.raises(ValueError, match="checkpoint"):
+        RecordMasks("segmenter", spec, str(tmp_path))
+
+
+def test_content_key_is_stable_and_order_free():
+    assert content_key({"a": 1, "b": [1, 2]}) == content_key({"b": [1, 2], "a": 1})
+    assert content_key({"a": 1}) != content_key({"a": 2})
