@@ -17,11 +17,14 @@ def test_small_unet_learns_to_segment_synthetic_discharge_frames(tmp_path, small
     frames = random_ballistic_frames(60, seed=0)
     m = build_dataset(frames, tmp_path / "ds", bank=small_bank, width=64, height=48, seed=0)
     cfg = TrainConfig(model_kwargs={"width": 8, "depth": 3}, epochs=8, batch_size=8, lr=3e-3,
-                      amp="off", num_threads=2, progress=False)
+                      amp="off", num_threads=2, progress=False, lr_schedule="cosine", time_limit_s=0.0,
+                      median_ksize=3)
     res = train(cfg, SegmentationDataset(m, "train"), SegmentationDataset(m, "test"), tmp_path / "run")
     assert res.best_dice > 0.6
     seg = Segmenter.from_checkpoint(res.best_checkpoint)
     imgs, masks = load_arrays(m, "test")
     s = segmentation_scores(seg.predict(imgs), masks)
-    assert s.dice == pytest.approx(res.best_dice, abs=1e-6)
+    # the Segmenter runs a copy with batch norm folded in: equal to float32 rounding, which may
+    # flip a pixel whose probability is within ~1e-6 of the threshold
+    assert s.dice == pytest.approx(res.best_dice, abs=2e-3)
     assert np.isfinite(s.iou) and s.precision > 0.5

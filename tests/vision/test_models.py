@@ -65,3 +65,23 @@ def test_bad_model_arguments_name_parameter_and_range():
     with pytest.raises(ValueError, match=r"model name must be one of \('unet', 'transunet'\), got 'vit'"):
         build_model("vit")
     assert models.MODELS["unet"] is UNet
+
+
+def test_unet_channels_per_level_and_batchnorm_folding_give_the_same_output():
+    from afrlift.vision.models.fuse import fold_batchnorm
+    torch.manual_seed(0)
+    m = UNet(widths=[4, 8, 16])
+    assert m.config["depth"] == 3 and m.config["widths"] == [4, 8, 16] and m.stride == 8
+    assert m.ups[0].in_channels == 32 and m.ups[1].in_channels == 16 and m.head.in_channels == 4
+    assert count_parameters(UNet(widths=[8, 16, 32, 64])) == count_parameters(UNet(width=8))
+    m.train()
+    m(torch.rand(4, 3, 16, 24))          # move the BN running statistics off their defaults
+    m.eval()
+    x = torch.rand(2, 3, 16, 24)
+    f = fold_batchnorm(m)
+    assert not any(isinstance(k, torch.nn.BatchNorm2d) for k in f.modules())
+    assert any(isinstance(k, torch.nn.BatchNorm2d) for k in m.modules())   # the original is untouched
+    with torch.no_grad():
+        assert torch.allclose(f(x), m(x), atol=1e-5)
+    with pytest.raises(ValueError, match=r"widths\[1\] must be an integer in \[1, 1024\], got 0"):
+        UNet(widths=[4, 0])

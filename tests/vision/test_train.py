@@ -43,7 +43,7 @@ def data():
 
 def cfg(**kw) -> TrainConfig:
     base = dict(model="unet", model_kwargs={"width": 4, "depth": 2}, epochs=4, batch_size=4, lr=1e-2,
-                amp="off", num_threads=1, progress=False, seed=0)
+                amp="off", num_threads=1, progress=False, seed=0, lr_schedule="cosine", time_limit_s=0.0)
     base.update(kw)
     return TrainConfig(**base)
 
@@ -127,3 +127,31 @@ def test_damaged_checkpoint_is_reported(tmp_path):
         load_checkpoint(p)
     with pytest.raises(CheckpointError, match="does not exist"):
         load_checkpoint(tmp_path / "missing.pt")
+
+
+def test_cosine_time_schedule_anneals_over_the_time_limit(tmp_path, data):
+    res = train(cfg(epochs=3, lr_schedule="cosine_time", time_limit_s=3600.0, lr_min=1e-5), *data, tmp_path)
+    lrs = [row["lr"] for row in res.history]
+    # a few seconds of an hour: still close to the starting lr, and falling
+    assert 0.99e-2 < lrs[0] <= 1e-2 and lrs[-1] <= lrs[0]
+    with pytest.raises(ValueError, match=r"'cosine_time' needs TrainConfig.time_limit_s > 0, got 0.0"):
+        TrainConfig(lr_schedule="cosine_time", time_limit_s=0.0)
+
+
+def test_cpu_clock_counts_this_process_and_both_clocks_are_recorded(tmp_path, data):
+    res = train(cfg(epochs=50, time_limit_s=1e-6, time_clock="cpu"), *data, tmp_path)
+    assert res.stopped_because == "time_limit" and res.epochs_run == 1
+    row = res.history[0]
+    assert row["epoch_cpu_seconds"] > 0 and row["epoch_seconds"] > 0
+    assert res.train_cpu_seconds == pytest.approx(row["train_cpu_seconds"])
+    with pytest.raises(ValueError, match=r"TrainConfig.time_clock must be one of .*'gpu'"):
+        TrainConfig(time_clock="gpu")
+
+
+def test_cosine_time_cuts_the_last_epoch_at_the_budget(tmp_path, data):
+    big = Discs(400, seed=2)    # an epoch far longer than the budget
+    res = train(cfg(epochs=5, lr_schedule="cosine_time", time_limit_s=0.5, batch_size=2), big, data[1], tmp_path)
+    assert res.stopped_because == "time_limit" and res.epochs_run == 1
+    row = res.history[0]
+    assert 0 < row["epoch_images"] < 400
+    assert row["train_seconds"] < 5.0

@@ -3,7 +3,10 @@
 Each family is a different look of the elevator's inside wall behind the plexiglass:
 ``steel`` (light galvanised sheet, brushed streaks, bolt rows), ``dark_steel`` (the same in
 shadow, dusty), ``painted`` (coloured paint with wear), ``rusty`` (brown-orange corrosion
-patches). Training uses the first two, the shifted test set the last two.
+patches), ``stained`` (steel under blotches of grime, oil and paint of any hue, with
+drips: colour variety for training that is neither the painted nor the rusty texture).
+Training uses steel and dark steel (and stained where asked), the shifted test set painted
+and rusty.
 Output: float32 RGB (H, W, 3) in 0..255.
 """
 from __future__ import annotations
@@ -63,6 +66,17 @@ def casing_background(family: str, seed: int, height: int, width: int) -> np.nda
         wear = np.clip(_noise(rng, h, w, 7) - 0.4, 0, 1)[..., None] * 1.6
         steel = np.full(3, rng.uniform(90, 140), np.float32)
         img = base * (1 + 0.08 * big[..., None]) * (1 - wear) + steel * wear
+    elif family == "stained":
+        level = rng.uniform(45, 140)
+        img = np.full((h, w, 3), level, np.float32) * (1 + 0.08 * big + 0.04 * _streaks(rng, h, w, True))[..., None]
+        for _ in range(int(rng.integers(1, 4))):   # blotches, each of its own hue
+            hsv = np.array([[[rng.uniform(0, 180), rng.uniform(40, 200), rng.uniform(50, 200)]]], np.uint8)
+            colour = cv2.cvtColor(hsv, cv2.COLOR_HSV2RGB)[0, 0].astype(np.float32)
+            cover = np.clip(_noise(rng, h, w, int(rng.integers(3, 9))) * 1.5 + rng.uniform(-0.6, 0.4), 0, 1)
+            if rng.random() < 0.5:                 # drips run down
+                cover = cv2.blur(cover, (1, max(3, h // 6) | 1))
+            cover = (cover * rng.uniform(0.5, 1.0))[..., None]
+            img = img * (1 - cover) + colour * cover * (1 + 0.1 * mid[..., None])
     else:  # rusty
         level = rng.uniform(60, 120)
         steel = np.array([level, level, level * 1.03], np.float32)

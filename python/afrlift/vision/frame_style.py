@@ -14,7 +14,7 @@ import numpy as np
 
 from afrlift.vision._checks import check_choice, check_interval
 
-BACKGROUND_FAMILIES = ("steel", "dark_steel", "painted", "rusty")
+BACKGROUND_FAMILIES = ("steel", "dark_steel", "painted", "rusty", "stained")
 
 
 @dataclass(frozen=True)

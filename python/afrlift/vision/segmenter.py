@@ -7,6 +7,7 @@ convolutional, the TransUNET interpolates its positional embedding).
 """
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 
@@ -14,9 +15,12 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from afrlift.vision._checks import check_range
+from afrlift.vision._checks import check_choice, check_range
 from afrlift.vision.checkpoint import load_checkpoint, model_from_checkpoint
+from afrlift.vision.models.fuse import fold_batchnorm
 from afrlift.vision.preprocess import preprocess
+
+AMP_MODES = ("off", "bf16")
 
 
 class Segmenter:
@@ -25,17 +29,24 @@ class Segmenter:
     ``model``: a UNet/TransUNet (eval mode is set); ``median_ksize``: preprocessing median
     filter [px]; ``threshold``: probability above which a pixel is material; ``batch_size``:
     frames per forward pass; ``device``: torch device; ``num_threads``: torch CPU threads
-    (None: leave as is)."""
+    (None: leave as is); ``fuse``: run a copy with batch norm folded into the convolutions
+    (same masks to float32 rounding, faster); ``amp``: "off" (float32) or "bf16" (bfloat16
+    autocast on the CPU: faster where the CPU has bf16 units, masks differ from float32 on a
+    few boundary pixels)."""
 
     def __init__(self, model: torch.nn.Module, *, median_ksize: int = 3, threshold: float = 0.5,
-                 batch_size: int = 16, device: str | torch.device = "cpu", num_threads: int | None = None) -> None:
+                 batch_size: int = 16, device: str | torch.device = "cpu", num_threads: int | None = None,
+                 fuse: bool = True, amp: str = "off") -> None:
         check_range("threshold", threshold, 0.0, 1.0, lo_open=True, hi_open=True)
+        check_choice("amp", amp, AMP_MODES)
         check_range("batch_size", batch_size, 1, 4096, integer=True)
         if num_threads is not None:
             check_range("num_threads", num_threads, 1, 1024, integer=True)
             torch.set_num_threads(num_threads)
         self.device = torch.device(device)
         self.model = model.to(self.device).eval()
+        self.net = fold_batchnorm(self.model) if fuse else self.model
+        self.amp = amp
         self.median_ksize = median_ksize
         self.threshold = threshold
         self.batch_size = batch_size
@@ -44,12 +55,20 @@ class Segmenter:
     @classmethod
     def from_checkpoint(cls, path: str | os.PathLike, *, device: str | torch.device = "cpu",
                         threshold: float | None = None, batch_size: int = 16,
-                        num_threads: int | None = None) -> "Segmenter":
-        """Load a checkpoint of :func:`afrlift.vision.train.train` (``best.pt`` or ``last.pt``)."""
+                        num_threads: int | None = None, fuse: bool = True, amp: str = "auto") -> "Segmenter":
+        """Load a checkpoint of :func:`afrlift.vision.train.train` (``best.pt`` or ``last.pt``).
+
+        ``amp="auto"``: bfloat16 autocast on the CPU where the training run used it (its timed
+        probe found bf16 faster on that machine, and its test scores were computed in bf16),
+        float32 otherwise; "off" / "bf16" force either."""
         state = load_checkpoint(path, map_location=device)
+        if amp == "auto":
+            trained = state.get("amp", {})
+            amp = "bf16" if (torch.device(device).type == "cpu" and trained.get("device") == "cpu"
+                             and trained.get("dtype") == "bfloat16") else "off"
         return cls(model_from_checkpoint(state), median_ksize=int(state["preprocess"]["median_ksize"]),
                    threshold=float(state["threshold"] if threshold is None else threshold),
-                   batch_size=batch_size, device=device, num_threads=num_threads)
+                   batch_size=batch_size, device=device, num_threads=num_threads, fuse=fuse, amp=amp)
 
     @property
     def stride(self) -> int:
@@ -68,7 +87,9 @@ class Segmenter:
             x = torch.from_numpy(preprocess(arr[i:i + self.batch_size], self.median_ksize)).to(self.device)
             if ph or pw:
                 x = F.pad(x, (0, pw, 0, ph), mode="reflect" if min(h, w) > max(ph, pw) else "replicate")
-            logits = self.model(x)[:, 0, :h, :w].float()
+            with self._autocast():
+                logits = self.net(x)
+            logits = logits[:, 0, :h, :w].float()
             out[i:i + len(x)] = torch.sigmoid(logits).cpu().numpy()
         return out[0] if single else out
 
@@ -78,6 +99,11 @@ class Segmenter:
         return self.probabilities(frames) > self.threshold
 
     __call__ = predict
+
+    def _autocast(self):
+        if self.amp == "bf16":
+            return torch.autocast(device_type=self.device.type, dtype=torch.bfloat16)
+        return contextlib.nullcontext()
 
     @staticmethod
     def _as_batch(frames) -> tuple[np.ndarray, bool]:

@@ -34,7 +34,8 @@ from afrlift.vision.train_config import RESUMABLE_CHANGES, TrainConfig
 @dataclass
 class TrainResult:
     """What a run produced: best test dice and its epoch, the history (one dict per epoch),
-    paths of the best and last checkpoints and of the plots, the mixed-precision decision."""
+    paths of the best and last checkpoints and of the plots, the mixed-precision decision, and
+    the training time in wall seconds and in CPU seconds of this process."""
 
     best_dice: float
     best_epoch: int
@@ -47,6 +48,7 @@ class TrainResult:
     amp: dict
     train_seconds: float
     n_parameters: int
+    train_cpu_seconds: float = 0.0
 
 
 def _device(config: TrainConfig) -> torch.device:
@@ -157,6 +159,7 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
     scaler = torch.amp.GradScaler("cuda", enabled=use_cuda_amp)
     history: list[dict] = []
     start_epoch, best_dice, best_epoch, bad_epochs, train_seconds = 1, -1.0, 0, 0, 0.0
+    cpu_seconds = 0.0
     amp_info: dict = {}
 
     last_path, best_path = out / "last.pt", out / "best.pt"
@@ -176,6 +179,7 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
         start_epoch = int(state["epoch"]) + 1
         best_dice, best_epoch = float(state["best_dice"]), int(state["best_epoch"])
         bad_epochs, train_seconds = int(state["bad_epochs"]), float(state["train_seconds"])
+        cpu_seconds = float(state.get("train_cpu_seconds", 0.0))
         amp_info = dict(state["amp"])
 
     # mixed precision decision
@@ -204,6 +208,17 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
     loss_fn = nn.BCEWithLogitsLoss()
     stopped = "max_epochs"
     last_epoch_s = 0.0
+    use_cpu_clock = config.time_clock == "cpu"
+    # "cosine_time" uses the whole budget: an epoch is cut short when the rest of the budget
+    # only leaves time for its evaluation (which took last_eval_s the epoch before)
+    time_sched = config.lr_schedule == "cosine_time"
+    last_eval_s = last_step_s = 0.0
+
+    def clock(t_wall: float, t_cpu: float) -> float:
+        """Seconds since (t_wall, t_cpu) on the configured clock."""
+        if use_cpu_clock:
+            return (time.process_time() - t_cpu) / config.num_threads
+        return time.perf_counter() - t_wall
     epochs_iter = range(start_epoch, config.epochs + 1)
     if start_epoch > 1 and bad_epochs >= config.patience:
         epochs_iter, stopped = range(0), "early_stopping"
@@ -213,10 +228,12 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
             stopped = "interrupted"
             break
         epochs_this_call += 1
-        if config.time_limit_s and train_seconds + last_epoch_s > config.time_limit_s:
+        spent = cpu_seconds if use_cpu_clock else train_seconds
+        needed = last_eval_s + last_step_s if time_sched else last_epoch_s
+        if config.time_limit_s and spent + needed > config.time_limit_s:
             stopped = "time_limit"
             break
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         # everything random in an epoch comes from (seed, epoch): resuming gives the same run
         torch.manual_seed(config.seed * 1_000_003 + epoch)
         gen = torch.Generator().manual_seed(config.seed * 7_919 + epoch)
@@ -227,7 +244,20 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
         if config.progress:
             from tqdm import tqdm
             batches = tqdm(batches, desc=f"epoch {epoch}/{config.epochs}", leave=False)
+        cut = False
         for i in batches:
+            if time_sched:
+                now = clock(t0, c0)
+                if seen:
+                    last_step_s = now - prev_now
+                    # stop when one more step and the evaluation would not fit in the budget
+                    if spent + now + last_step_s + last_eval_s > config.time_limit_s:
+                        cut = True
+                        break
+                prev_now = now
+                frac = min(1.0, (spent + now) / config.time_limit_s)
+                for group in opt.param_groups:
+                    group["lr"] = config.lr_min + (config.lr - config.lr_min) * 0.5 * (1 + math.cos(math.pi * frac))
             idx = perm[i:i + config.batch_size]
             x, y = x_train[idx], y_train[idx]
             if config.augment_flips:
@@ -250,6 +280,7 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
             total += float(loss.detach()) * len(idx)
             seen += len(idx)
         lr_now = opt.param_groups[0]["lr"]
+        te0, tc0 = time.perf_counter(), time.process_time()
         test_loss, scores = evaluate(model, x_test, y_test, batch_size=max(config.batch_size, 16),
                                      threshold=config.threshold, device=device, amp_dtype=amp_dtype)
         row = {"epoch": epoch, "train_loss": total / seen, "test_loss": test_loss,
@@ -259,14 +290,21 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
             _, s = evaluate(model, xe, ye, batch_size=max(config.batch_size, 16),
                             threshold=config.threshold, device=device, amp_dtype=amp_dtype)
             row.update({f"{name}_dice": s.dice, f"{name}_iou": s.iou, f"{name}_precision": s.precision})
+        last_eval_s = clock(te0, tc0)
         if config.lr_schedule == "plateau":
             sched.step(scores.dice)
         else:
             sched.step()
-        last_epoch_s = time.perf_counter() - t0
-        train_seconds += last_epoch_s
-        row["epoch_seconds"] = last_epoch_s
+        # CPU seconds per thread: on num_threads dedicated cores, about the wall time
+        wall_s, cpu_s = time.perf_counter() - t0, (time.process_time() - c0) / config.num_threads
+        train_seconds += wall_s
+        cpu_seconds += cpu_s
+        last_epoch_s = cpu_s if use_cpu_clock else wall_s
+        row["epoch_images"] = seen
+        row["epoch_seconds"] = wall_s
         row["train_seconds"] = train_seconds
+        row["epoch_cpu_seconds"] = cpu_s
+        row["train_cpu_seconds"] = cpu_seconds
         history.append(row)
         improved = scores.dice > best_dice + config.min_delta
         if improved:
@@ -277,7 +315,8 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
                  "model_state": model.state_dict(), "optimizer_state": opt.state_dict(),
                  "scheduler_state": sched.state_dict(), "scaler_state": scaler.state_dict(),
                  "epoch": epoch, "best_dice": best_dice, "best_epoch": best_epoch,
-                 "bad_epochs": bad_epochs, "train_seconds": train_seconds, "history": history,
+                 "bad_epochs": bad_epochs, "train_seconds": train_seconds,
+                 "train_cpu_seconds": cpu_seconds, "history": history,
                  "train_config": config.to_dict(), "preprocess": {"median_ksize": config.median_ksize},
                  "threshold": config.threshold, "image_size": list(x_train.shape[-2:]), "amp": amp_info}
         if improved:
@@ -289,12 +328,15 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
             tqdm.write(f"epoch {epoch}: train loss {row['train_loss']:.4f} test loss {test_loss:.4f} "
                        f"test dice {scores.dice:.4f}" + "".join(f" {k} {v:.4f}" for k, v in row.items()
                                                              if k.endswith("_dice") and k.split("_")[0] in extra)
-                       + f" ({last_epoch_s:.1f} s)")
+                       + f" ({wall_s:.1f} s, {cpu_s:.1f} CPU s)")
         if bad_epochs >= config.patience:
             stopped = "early_stopping"
+            break
+        if cut:
+            stopped = "time_limit"
             break
     plots = plot_curves(history, out, config.model.upper()) if history else ("", "")
     return TrainResult(best_dice=best_dice, best_epoch=best_epoch, epochs_run=len(history),
                        stopped_because=stopped, history=history, best_checkpoint=best_path,
                        last_checkpoint=last_path, plots=plots, amp=amp_info,
-                       train_seconds=train_seconds, n_parameters=n_params)
+                       train_seconds=train_seconds, n_parameters=n_params, train_cpu_seconds=cpu_seconds)

@@ -1,8 +1,10 @@
 """TrainConfig: every hyperparameter of a segmentation training run (article Table 1).
 
 A frozen dataclass validated on construction; a bad value raises ValueError naming the key,
-the value and the allowed range. Defaults are the article's UNET run at laptop scale
-(small width); ``TrainConfig.article_unet()`` / ``article_transunet()`` give Table 1.
+the value and the allowed range. Defaults are the article's UNET run at laptop scale (a
+width-8 UNET, batch 4, lr 2e-3 annealed over a 300 s CPU-time budget, no median filter at
+320 x 208: see docs/vision.md for the measurements behind each); ``TrainConfig.article_unet()``
+/ ``article_transunet()`` give Table 1.
 """
 from __future__ import annotations
 
@@ -13,9 +15,10 @@ from afrlift.vision._checks import check_choice, check_range
 from afrlift.vision.models import MODELS
 from afrlift.vision.preprocess import MEDIAN_KSIZES
 
-LR_SCHEDULES = ("cosine", "step", "plateau", "constant")
+LR_SCHEDULES = ("cosine", "step", "plateau", "constant", "cosine_time")
 AMP_MODES = ("auto", "on", "off")
 DEVICES = ("auto", "cpu", "cuda")
+TIME_CLOCKS = ("wall", "cpu")
 
 
 @dataclass(frozen=True)
@@ -27,7 +30,10 @@ class TrainConfig:
     batch_size: images per step (Table 1: 8).
     lr: Adam's starting learning rate (Table 1: 1e-3 UNET, 1e-4 TransUNET).
     lr_schedule: "cosine" (to lr_min over ``epochs``), "step" (× lr_gamma every lr_step epochs),
-        "plateau" (× lr_gamma when test dice stalls lr_step epochs), "constant".
+        "plateau" (× lr_gamma when test dice stalls lr_step epochs), "constant", "cosine_time"
+        (cosine to lr_min over the ``time_limit_s`` seconds of training, set every step: a run
+        cut short by the time limit on a loaded machine still anneals; the lr then depends on
+        measured times, so a resumed run is not bit-identical to an uninterrupted one).
     lr_min, lr_gamma, lr_step: schedule parameters.
     weight_decay: Adam's L2 term.
     grad_clip: largest gradient norm (0: no clipping).
@@ -44,6 +50,11 @@ class TrainConfig:
         continues exactly as an uninterrupted one).
     time_limit_s: stop before an epoch that would end after this many seconds of training
         (0: no limit); counted across resumes.
+    time_clock: what ``time_limit_s`` (and "cosine_time") counts: "wall" seconds, or "cpu":
+        CPU seconds of this process divided by ``num_threads``, i.e. about the wall time of the
+        run on ``num_threads`` cores of its own. On a machine shared with other jobs the wall
+        clock also counts their load, the CPU clock only this run's work. The history records
+        both (``epoch_seconds``, ``epoch_cpu_seconds``, and their sums).
     threshold: probability above which a pixel is material (for metrics and the Segmenter).
     progress: tqdm progress bars.
     """
@@ -51,9 +62,9 @@ class TrainConfig:
     model: str = "unet"
     model_kwargs: dict = field(default_factory=lambda: {"width": 8})
     epochs: int = 30
-    batch_size: int = 8
-    lr: float = 1e-3
-    lr_schedule: str = "cosine"
+    batch_size: int = 4
+    lr: float = 2e-3
+    lr_schedule: str = "cosine_time"
     lr_min: float = 1e-5
     lr_gamma: float = 0.5
     lr_step: int = 5
@@ -61,13 +72,14 @@ class TrainConfig:
     grad_clip: float = 1.0
     patience: int = 10
     min_delta: float = 0.0
-    median_ksize: int = 3
+    median_ksize: int = 0
     augment_flips: bool = True
     amp: str = "auto"
     device: str = "auto"
     num_threads: int = 2
     seed: int = 0
-    time_limit_s: float = 0.0
+    time_limit_s: float = 300.0
+    time_clock: str = "cpu"
     threshold: float = 0.5
     progress: bool = True
 
@@ -96,8 +108,12 @@ class TrainConfig:
         check_range("TrainConfig.num_threads", self.num_threads, 1, 1024, integer=True)
         check_range("TrainConfig.seed", self.seed, 0, 2 ** 31 - 1, integer=True)
         check_range("TrainConfig.time_limit_s", self.time_limit_s, 0.0, None)
+        check_choice("TrainConfig.time_clock", self.time_clock, TIME_CLOCKS)
         check_range("TrainConfig.threshold", self.threshold, 0.0, 1.0, lo_open=True, hi_open=True)
         check_choice("TrainConfig.progress", self.progress, (True, False))
+        if self.lr_schedule == "cosine_time" and not self.time_limit_s:
+            raise ValueError("TrainConfig.lr_schedule 'cosine_time' needs TrainConfig.time_limit_s > 0, "
+                             f"got {self.time_limit_s!r}")
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -117,15 +133,17 @@ class TrainConfig:
     def article_unet(cls) -> "TrainConfig":
         """Table 1, UNET: width 64, batch 8, 30 epochs, lr 1e-3, Adam, BCE."""
         return cls(model="unet", model_kwargs={"width": 64}, epochs=30, batch_size=8, lr=1e-3,
+                   lr_schedule="cosine", median_ksize=3, time_limit_s=0.0, time_clock="wall",
                    num_threads=16)
 
     @classmethod
     def article_transunet(cls) -> "TrainConfig":
         """Table 1, TransUNET: default size, batch 8, 68 epochs, lr 1e-4."""
         return cls(model="transunet", model_kwargs={}, epochs=68, batch_size=8, lr=1e-4,
-                   lr_min=1e-6, num_threads=16)
+                   lr_min=1e-6, lr_schedule="cosine", median_ksize=3, time_limit_s=0.0,
+                   time_clock="wall", num_threads=16)
 
 
 # keys that may change when a run is resumed (they do not change what an epoch computes)
 # (``epochs`` is not one: the cosine schedule is laid out over it)
-RESUMABLE_CHANGES = ("time_limit_s", "progress", "patience", "num_threads")
+RESUMABLE_CHANGES = ("time_limit_s", "time_clock", "progress", "patience", "num_threads")

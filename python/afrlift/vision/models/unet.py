@@ -7,6 +7,10 @@ the size, the skip connection of the same level is concatenated, then a block. A
 convolution gives one logit per pixel. With ``width=64`` (64-128-256-512, bottleneck 1024) and
 3 input channels this is exactly Table 1's 31,037,633 trainable parameters.
 
+``widths`` (optional) gives the channels of each level explicitly instead of
+``width * 2**level`` (e.g. ``(4, 16, 32, 64)``: a thin full-resolution level, which is where
+nearly all the compute of a small UNET goes); its length is then the depth.
+
 Input (N, in_channels, H, W) with H and W divisible by 2**depth; output logits (N, 1, H, W).
 """
 from __future__ import annotations
@@ -27,19 +31,30 @@ class DoubleConv(nn.Sequential):
 
 
 class UNet(nn.Module):
-    """UNET with ``depth`` levels (4 in the article) of base width ``width`` (64 in the article).
+    """UNET with ``depth`` levels (4 in the article) of base width ``width`` (64 in the article),
+    or with the channels of each level given by ``widths`` (then ``width`` and ``depth`` are
+    taken from it).
 
     Stores its constructor arguments (``config``) so a checkpoint can rebuild it."""
 
-    def __init__(self, in_channels: int = 3, width: int = 64, depth: int = 4, out_channels: int = 1) -> None:
+    def __init__(self, in_channels: int = 3, width: int = 64, depth: int = 4, out_channels: int = 1,
+                 widths: tuple[int, ...] | list[int] | None = None) -> None:
         super().__init__()
         check_range("in_channels", in_channels, 1, 64, integer=True)
+        check_range("out_channels", out_channels, 1, 64, integer=True)
+        if widths is not None:
+            if not isinstance(widths, (tuple, list)) or not 1 <= len(widths) <= 8:
+                raise ValueError(f"widths must be a list of 1 to 8 channel counts, got {widths!r}")
+            for k, c in enumerate(widths):
+                check_range(f"widths[{k}]", c, 1, 1024, integer=True)
+            width, depth = int(widths[0]), len(widths)
         check_range("width", width, 1, 1024, integer=True)
         check_range("depth", depth, 1, 8, integer=True)
-        check_range("out_channels", out_channels, 1, 64, integer=True)
         self.config = {"in_channels": int(in_channels), "width": int(width), "depth": int(depth),
                        "out_channels": int(out_channels)}
-        chans = [width * 2 ** k for k in range(depth)]
+        if widths is not None:
+            self.config["widths"] = [int(c) for c in widths]
+        chans = list(self.config.get("widths") or [width * 2 ** k for k in range(depth)])
         self.downs = nn.ModuleList()
         c = in_channels
         for ch in chans:
@@ -49,9 +64,11 @@ class UNet(nn.Module):
         self.bottleneck = DoubleConv(chans[-1], chans[-1] * 2)
         self.ups = nn.ModuleList()
         self.up_blocks = nn.ModuleList()
+        below = chans[-1] * 2                    # channels coming up from the level below
         for ch in reversed(chans):
-            self.ups.append(nn.ConvTranspose2d(ch * 2, ch, 2, stride=2))
+            self.ups.append(nn.ConvTranspose2d(below, ch, 2, stride=2))
             self.up_blocks.append(DoubleConv(ch * 2, ch))
+            below = ch
         self.head = nn.Conv2d(chans[0], out_channels, 1)
 
     @property
