@@ -82,7 +82,8 @@ def settle_fill(scene: SceneConfig, material: MaterialConfig, psd: PSD, mass: fl
     What overflows the lip falls away: the bucket keeps at most its water-level capacity.
     Settled when every particle is slower than ``rest_speed`` [m/s] (or after ``max_time`` s).
     """
-    from afrlift.dem import Material, Simulation
+    from afrlift.dem import Simulation
+    from afrlift.elevator.scene import add_materials
 
     prof = geo.BucketProfile.from_scene(scene)
     p, d = prof.projection, prof.depth
@@ -94,20 +95,7 @@ def settle_fill(scene: SceneConfig, material: MaterialConfig, psd: PSD, mass: fl
     hi = (0.6, width if scene.slice else width + 0.02, d / 2 + box_h + 0.1)
     with Simulation(dt=dt, gravity=(0, 0, -9.81), domain=(lo, hi),
                     periodic=(False, scene.slice, False), threads=threads) as sim:
-        pt = sim.add_material(Material(
-            young=material.young, poisson=material.poisson, density=material.density,
-            restitution=material.restitution, friction=material.friction,
-            rolling_friction=material.rolling_friction, rolling_model=material.rolling_model,
-            cohesion=material.cohesion))
-        wt = sim.add_material(Material(
-            young=wall.young, poisson=wall.poisson, density=wall.density,
-            restitution=material.wall_restitution, friction=material.wall_friction,
-            rolling_friction=material.wall_rolling_friction, rolling_model=material.rolling_model,
-            cohesion=material.wall_cohesion))
-        sim.set_pair(pt, wt, restitution=material.wall_restitution,
-                     friction=material.wall_friction,
-                     rolling_friction=material.wall_rolling_friction,
-                     cohesion=material.wall_cohesion)
+        pt, wt = add_materials(sim, material, wall)
         if scene.air_density > 0:
             sim.set_air(density=scene.air_density, viscosity=scene.air_viscosity,
                         velocity=(0, 0, 0))

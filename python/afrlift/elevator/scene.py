@@ -72,10 +72,10 @@ def domain(scene: SceneConfig, psd: PSD) -> tuple[tuple, tuple]:
     return lo, hi
 
 
-def build_scene(sim, scene: SceneConfig, material: MaterialConfig, psd: PSD, speed: float,
-                wall: WallConfig = WallConfig(), belt_surface: bool = True) -> Scene:
-    """Add materials, belt, buckets, walls and sinks for ``scene`` to ``sim`` (belt at ``speed``)."""
-    from afrlift.dem import Arc, BeltMotion, BeltPath, Line, Material
+def add_materials(sim, material: MaterialConfig, wall: WallConfig) -> tuple[int, int]:
+    """Adds the particle material and the wall material to ``sim``, with the particle-wall
+    pair coefficients of ``material``; returns (particle type, wall type)."""
+    from afrlift.dem import Material
 
     ptype = sim.add_material(Material(
         young=material.young, poisson=material.poisson, density=material.density,
@@ -90,6 +90,15 @@ def build_scene(sim, scene: SceneConfig, material: MaterialConfig, psd: PSD, spe
     sim.set_pair(ptype, wtype, restitution=material.wall_restitution,
                  friction=material.wall_friction, rolling_friction=material.wall_rolling_friction,
                  cohesion=material.wall_cohesion)
+    return ptype, wtype
+
+
+def build_scene(sim, scene: SceneConfig, material: MaterialConfig, psd: PSD, speed: float,
+                wall: WallConfig = WallConfig(), belt_surface: bool = True) -> Scene:
+    """Add materials, belt, buckets, walls and sinks for ``scene`` to ``sim`` (belt at ``speed``)."""
+    from afrlift.dem import Arc, BeltMotion, BeltPath, Line
+
+    ptype, wtype = add_materials(sim, material, wall)
     if scene.air_density > 0:
         sim.set_air(density=scene.air_density, viscosity=scene.air_viscosity, velocity=(0, 0, 0))
 
