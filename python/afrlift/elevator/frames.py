@@ -12,6 +12,17 @@ from dataclasses import dataclass
 import numpy as np
 
 
+def coerce_equal_1d(obj, names: tuple[str, ...]) -> None:
+    """Turn the fields ``names`` of a frozen dataclass into float arrays, checking that all are
+    1-D of the first one's shape (the error names the field and both shapes)."""
+    shape = np.asarray(getattr(obj, names[0])).shape
+    for name in names:
+        a = np.asarray(getattr(obj, name), dtype=float)
+        if a.ndim != 1 or a.shape != shape:
+            raise ValueError(f"{type(obj).__name__}.{name} must have shape {shape}, got {a.shape}")
+        object.__setattr__(obj, name, a)
+
+
 @dataclass(frozen=True)
 class WindowGeometry:
     """The window and the regions the reward looks at, in scene coordinates (metres).
@@ -79,12 +90,7 @@ class WindowFrame:
     ARRAYS = ("u", "w", "depth", "radius", "vu", "vw")
 
     def __post_init__(self) -> None:
-        n = np.asarray(self.u).shape
-        for name in self.ARRAYS:
-            a = np.asarray(getattr(self, name), dtype=float)
-            if a.ndim != 1 or a.shape != n:
-                raise ValueError(f"WindowFrame.{name} must have shape {n}, got {a.shape}")
-            object.__setattr__(self, name, a)
+        coerce_equal_1d(self, self.ARRAYS)
 
     def __len__(self) -> int:
         return int(self.u.shape[0])

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from afrlift._atomic import atomic_path
-from afrlift.elevator.frames import WindowFrame, WindowGeometry
+from afrlift.elevator.frames import WindowFrame, WindowGeometry, coerce_equal_1d
 
 RECORD_VERSION = 1
 
@@ -50,12 +50,7 @@ class RunRecord:
     MASSES = ("inlet_mass", "outlet_mass", "fallback_mass", "hood_mass")
 
     def __post_init__(self) -> None:
-        shape = np.asarray(self.inlet_mass).shape
-        for name in self.MASSES:
-            a = np.asarray(getattr(self, name), dtype=float)
-            if a.ndim != 1 or a.shape != shape:
-                raise ValueError(f"RunRecord.{name} must have shape {shape}, got {a.shape}")
-            object.__setattr__(self, name, a)
+        coerce_equal_1d(self, self.MASSES)
 
     @property
     def m_i(self) -> float:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import pathlib
 
@@ -61,3 +62,16 @@ def read_png(path: str | os.PathLike, mode: str) -> np.ndarray | None:
             return None
         return cv2.cvtColor(img, cv2.COLOR_BGRA2RGBA)
     return img
+
+
+def read_versioned_json(path: pathlib.Path, version: int, what: str, error: type) -> dict:
+    """Read the JSON index ``path`` of ``what`` (a dataset, a sprite bank); raise ``error``
+    when it is unreadable or written by another format ``version``."""
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise error(f"{what} {str(path.parent)!r} has no readable {path.name}: {exc}") from exc
+    if not isinstance(data, dict) or data.get("version") != version:
+        found = data.get("version") if isinstance(data, dict) else None
+        raise error(f"{what} {str(path.parent)!r} has version {found!r}; this afrlift reads {version}")
+    return data

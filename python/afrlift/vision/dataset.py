@@ -28,7 +28,7 @@ import numpy as np
 from afrlift._atomic import write_text_atomic
 from afrlift.elevator.frames import WindowFrame, WindowGeometry
 from afrlift.vision._checks import check_choice, check_range
-from afrlift.vision._files import read_png, sha256_file, write_png
+from afrlift.vision._files import read_png, read_versioned_json, sha256_file, write_png
 from afrlift.vision.camera import WindowCamera
 from afrlift.vision.compositor import Compositor
 from afrlift.vision.frame_style import StyleRanges
@@ -127,13 +127,7 @@ def load_manifest(root: str | os.PathLike, *, verify: bool = True) -> Manifest:
     """Read ``root/manifest.json``; with ``verify`` check that every image and mask exists and
     has its recorded SHA-256. Raises :class:`DatasetError` naming every bad file."""
     root = pathlib.Path(root)
-    try:
-        data = json.loads((root / "manifest.json").read_text())
-    except (OSError, ValueError) as exc:
-        raise DatasetError(f"dataset {str(root)!r} has no readable manifest.json: {exc}") from exc
-    if data.get("version") != DATASET_VERSION:
-        raise DatasetError(f"dataset {str(root)!r} has version {data.get('version')!r}; "
-                           f"this afrlift reads {DATASET_VERSION}")
+    data = read_versioned_json(root / "manifest.json", DATASET_VERSION, "dataset", DatasetError)
     if verify:
         bad = []
         for it in data["items"]:

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 
 from afrlift.vision._checks import check_range
-from afrlift.vision._files import read_png, sha256_file, write_png
+from afrlift.vision._files import read_png, read_versioned_json, sha256_file, write_png
 from afrlift.vision.procedural_photos import MATERIALS, procedural_photos
 from afrlift.vision.sprites import SeparationParams, Sprite, separate_background
 
@@ -79,13 +79,7 @@ class SpriteBank:
     def load(cls, folder: str | os.PathLike) -> "SpriteBank":
         """Read a bank written by :meth:`save`, verifying every file's SHA-256."""
         folder = pathlib.Path(folder)
-        try:
-            index = json.loads((folder / "bank.json").read_text())
-        except (OSError, ValueError) as exc:
-            raise SpriteBankError(f"sprite bank {str(folder)!r} has no readable bank.json: {exc}") from exc
-        if index.get("version") != BANK_VERSION:
-            raise SpriteBankError(f"sprite bank {str(folder)!r} has version {index.get('version')!r}, "
-                                  f"this afrlift reads {BANK_VERSION}")
+        index = read_versioned_json(folder / "bank.json", BANK_VERSION, "sprite bank", SpriteBankError)
         bad: list[str] = []
         sprites: dict[str, list[Sprite]] = {}
         for name, entries in index["materials"].items():
