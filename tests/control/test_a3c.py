@@ -67,8 +67,11 @@ def test_dead_worker_is_reported_and_replaced(tmp_path):
 def test_a3c_learns_a_known_optimum_and_greedy_evaluation_reaches_it(tmp_path):
     # Hand-built outcome table (a test fixture, not a simulation): success band 0.85-1.15 m/s
     # for "wood" and 1.35-1.65 m/s for "paper"; worse on both sides of it.
+    # One worker process: the run is then bit-reproducible (two Hogwild workers interleave their
+    # updates differently on every run, so a learning assertion on them is a coin toss; their
+    # reliability over seeds is measured by tools/a3c_seed_reliability.py instead).
     fac = factory(above=0.8)
-    cfg = A3CConfig(episodes_per_process=500, seed=2, lr=1e-3, **SMALL)
+    cfg = A3CConfig(processes=1, episodes_per_process=2000, seed=2, lr=1e-3, checkpoint_every=50)
     trainer = A3CTrainer(cfg, fac, tmp_path / "run")
     trainer.train(resume=False)
     env = fac()
@@ -76,11 +79,21 @@ def test_a3c_learns_a_known_optimum_and_greedy_evaluation_reaches_it(tmp_path):
     scenarios = [Scenario(f"{c.material}_{v}", c, v) for c in contexts().contexts for v in starts]
     traces = evaluate(trainer.model, env, scenarios)
     failed = [(t.scenario.name, t.speeds) for t in traces if not t.success]
-    assert len(failed) <= 2, failed  # 12 scenarios; process interleaving is not deterministic
+    assert not failed, failed
     for t in traces:
-        if t.success:
-            lo = 0.85 if t.scenario.context.material == "wood" else 1.35
-            assert lo - 1e-9 <= t.final_speed <= lo + 0.3 + 1e-9
+        lo = 0.85 if t.scenario.context.material == "wood" else 1.35
+        assert lo - 1e-9 <= t.final_speed <= lo + 0.3 + 1e-9
+
+
+def test_one_worker_training_is_reproducible(tmp_path):
+    cfg = A3CConfig(episodes_per_process=6, seed=5, **dict(FAST, processes=1))
+    a = A3CTrainer(cfg, factory(), tmp_path / "a")
+    b = A3CTrainer(cfg, factory(), tmp_path / "b")
+    sa, sb = a.train(resume=False), b.train(resume=False)
+    assert sa["optimizer_steps"] == sb["optimizer_steps"] > 0
+    assert sa["env_steps"] == sb["env_steps"]
+    for pa, pb in zip(a.model.parameters(), b.model.parameters()):
+        assert torch.equal(pa, pb)
 
 
 def test_bad_config_names_the_key():
