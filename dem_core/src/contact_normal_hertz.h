@@ -20,15 +20,15 @@ struct HertzCoefficients {
 
 inline HertzCoefficients hertz_coefficients(double overlap, double r_eff, double m_eff,
                                             const PairParams& p) {
-  static const double k2sqrt56 = 2.0 * std::sqrt(5.0 / 6.0);
+  constexpr double k2sqrt56 = 1.8257418583505537;  // 2 sqrt(5/6)
   const double root = std::sqrt(r_eff * overlap);
   const double sn = 2.0 * p.y_eff * root;
-  const double st = 8.0 * p.g_eff * root;
   HertzCoefficients c;
   c.kn = (4.0 / 3.0) * p.y_eff * root;
-  c.kt = st;
+  c.kt = 8.0 * p.g_eff * root;
   c.gamma_n = -k2sqrt56 * p.beta * std::sqrt(sn * m_eff);
-  c.gamma_t = -k2sqrt56 * p.beta * std::sqrt(st * m_eff);
+  // sqrt(St m*) = sqrt(Sn m*) sqrt(St / Sn), and St / Sn = 4 G* / Y* is the pair's constant.
+  c.gamma_t = c.gamma_n * p.sqrt_st_over_sn;
   return c;
 }
 

@@ -26,6 +26,7 @@ PairParams mix(const Material& a, const Material& b, double e, double mu, double
                    (1.0 - b.poisson * b.poisson) / b.young);
   p.g_eff = 1.0 / (2.0 * (2.0 - a.poisson) * (1.0 + a.poisson) / a.young +
                    2.0 * (2.0 - b.poisson) * (1.0 + b.poisson) / b.young);
+  p.sqrt_st_over_sn = std::sqrt(4.0 * p.g_eff / p.y_eff);
   p.beta = restitution_to_beta(e);
   p.friction = mu;
   p.rolling = mur;

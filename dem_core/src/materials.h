@@ -28,6 +28,7 @@ struct Material {
 struct PairParams {
   double y_eff = 0.0;      // Y*
   double g_eff = 0.0;      // G*
+  double sqrt_st_over_sn = 0.0;  // sqrt(4 G* / Y*): tangential over normal damping
   double beta = 0.0;       // damping ratio from restitution (negative, LIGGGHTS' sign)
   double friction = 0.0;   // Coulomb coefficient
   double rolling = 0.0;    // rolling friction coefficient

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <sstream>
 
@@ -105,6 +106,7 @@ std::vector<int64_t> Simulation::add_particles(int64_t n, const double* x, const
     p_.set(first + k, xi, vi, wi, radius[k], materials_.material(type[k]).density, type[k], tag ? tag[k] : 0, ids[k]);
   }
   wall_slots_.resize(p_.size() * kWallSlots);
+  wall_in_use_.resize(p_.size(), 0);
   if (n > 0) need_rebuild_ = true;
   return ids;
 }
@@ -329,13 +331,15 @@ void Simulation::rebuild() {
   for (size_t k = 0; k < order.size(); ++k)
     std::copy_n(wall_slots_.begin() + static_cast<size_t>(order[k]) * kWallSlots, kWallSlots, slots.begin() + k * kWallSlots);
   wall_slots_.swap(slots);
+  std::vector<uint8_t> in_use(p_.size());
+  for (size_t k = 0; k < order.size(); ++k) in_use[k] = wall_in_use_[order[k]];
+  wall_in_use_.swap(in_use);
 
   build_pairs(grid_, p_, cells_, skin_, pair_i_, pair_j_);
   carry_pair_history(sorted_keys, sorted_hist);
   const size_t np = pair_i_.size();
-  pair_out_.assign(np, ContactOutput::zero());
   pair_touch_.assign(np, 1);  // so the first force pass clears the history of any pair apart
-  build_incidence();
+  plan_pair_chunks();
 
   bin_walls(statics_dirty_);
   statics_dirty_ = false;
@@ -372,20 +376,29 @@ void Simulation::carry_pair_history(const std::vector<int64_t>& old_keys,
   }
 }
 
-void Simulation::build_incidence() {
-  const size_t n = p_.size();
-  inc_start_.assign(n + 1, 0);
-  for (size_t k = 0; k < pair_i_.size(); ++k) {
-    ++inc_start_[pair_i_[k] + 1];
-    ++inc_start_[pair_j_[k] + 1];
+void Simulation::plan_pair_chunks() {
+  const int64_t np = static_cast<int64_t>(pair_i_.size());
+  const int nc = std::max(kPairChunks, threads_);
+  chunk_start_.resize(nc + 1);
+  chunk_lo_.assign(nc, 0);
+  chunk_hi_.assign(nc, 0);
+  chunk_offset_.resize(nc + 1);
+  for (int c = 0; c <= nc; ++c) chunk_start_[c] = np * c / nc;
+#pragma omp parallel for schedule(static)
+  for (int c = 0; c < nc; ++c) {
+    int lo = std::numeric_limits<int>::max(), hi = -1;
+    for (int64_t k = chunk_start_[c]; k < chunk_start_[c + 1]; ++k) {
+      lo = std::min(lo, std::min(pair_i_[k], pair_j_[k]));
+      hi = std::max(hi, std::max(pair_i_[k], pair_j_[k]));
+    }
+    if (hi >= 0) {
+      chunk_lo_[c] = lo;
+      chunk_hi_[c] = hi + 1;
+    }
   }
-  for (size_t i = 0; i < n; ++i) inc_start_[i + 1] += inc_start_[i];
-  inc_item_.resize(inc_start_[n]);
-  std::vector<int> fill(inc_start_.begin(), inc_start_.end() - 1);
-  for (size_t k = 0; k < pair_i_.size(); ++k) {
-    inc_item_[fill[pair_i_[k]]++] = static_cast<int>(k);
-    inc_item_[fill[pair_j_[k]]++] = ~static_cast<int>(k);
-  }
+  chunk_offset_[0] = 0;
+  for (int c = 0; c < nc; ++c) chunk_offset_[c + 1] = chunk_offset_[c] + (chunk_hi_[c] - chunk_lo_[c]);
+  pair_sums_.resize(static_cast<size_t>(chunk_offset_[nc]));
 }
 
 void Simulation::bin_walls(bool statics) {
@@ -502,6 +515,11 @@ bool Simulation::scan_after_drift() {
     for (int64_t i = 0; i < n; ++i)
       if (!gone[i]) slots.insert(slots.end(), wall_slots_.begin() + i * kWallSlots, wall_slots_.begin() + (i + 1) * kWallSlots);
     wall_slots_.swap(slots);
+    std::vector<uint8_t> in_use;
+    in_use.reserve(n);
+    for (int64_t i = 0; i < n; ++i)
+      if (!gone[i]) in_use.push_back(wall_in_use_[i]);
+    wall_in_use_.swap(in_use);
     // Pair indices are stale once particles are removed; keep history through the id keys.
     std::vector<int64_t> ids = p_.id;
     std::vector<int> new_index(n, -1);
@@ -592,74 +610,83 @@ void Simulation::compute_forces() {
 }
 
 void Simulation::pair_forces() {
-  const int64_t np = static_cast<int64_t>(pair_i_.size());
-#pragma omp parallel for schedule(static)
-  for (int64_t k = 0; k < np; ++k) {
-    const int i = pair_i_[k], j = pair_j_[k];
-    const Vec3 d = grid_.separation(p_.x.col(i), p_.x.col(j));
-    const double ri = p_.radius[i], rj = p_.radius[j];
-    const double rs = ri + rj;
-    const double dist2 = d.squaredNorm();
-    if (dist2 >= rs * rs || dist2 == 0.0) {
-      if (pair_touch_[k]) pair_hist_[k].reset();  // a contact that just ended forgets its history
-      pair_touch_[k] = 0;
-      continue;
+  const int nc = static_cast<int>(chunk_lo_.size());
+  const PairSums zero{Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), 0.0};
+  // Chunks go to whichever thread is free (contacts are denser at the bottom of a bed); the
+  // result does not depend on which thread sums a chunk.
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int ch = 0; ch < nc; ++ch) {
+    PairSums* sums = pair_sums_.data() + chunk_offset_[ch];
+    const int base = chunk_lo_[ch];
+    std::fill(sums, sums + (chunk_hi_[ch] - base), zero);
+    for (int64_t k = chunk_start_[ch]; k < chunk_start_[ch + 1]; ++k) {
+      const int i = pair_i_[k], j = pair_j_[k];
+      const Vec3 d = grid_.separation(p_.x.col(i), p_.x.col(j));
+      const double ri = p_.radius[i], rj = p_.radius[j];
+      const double rs = ri + rj;
+      const double dist2 = d.squaredNorm();
+      if (dist2 >= rs * rs || dist2 == 0.0) {
+        if (pair_touch_[k]) pair_hist_[k].reset();  // a contact that just ended forgets its history
+        pair_touch_[k] = 0;
+        continue;
+      }
+      pair_touch_[k] = 1;
+      const double dist = std::sqrt(dist2);
+      ContactInput c;
+      c.n = d / dist;
+      c.overlap = rs - dist;
+      c.r_eff = ri * rj / rs;
+      c.m_eff = p_.mass[i] * p_.mass[j] / (p_.mass[i] + p_.mass[j]);
+      c.arm_i = ri - 0.5 * c.overlap;
+      c.arm_j = rj - 0.5 * c.overlap;
+      const PairParams& pp = materials_.pair(p_.type[i], p_.type[j]);
+      c.area = pp.cohesion > 0.0 ? contact_area_spheres(dist, ri, rj) : 0.0;
+      const Vec3 wi = p_.omega.col(i), wj = p_.omega.col(j);
+      c.v_rel = p_.v.col(i) - p_.v.col(j) - (c.arm_i * wi + c.arm_j * wj).cross(c.n);
+      c.w_rel = wi - wj;
+      // History is kept as seen from the particle with the lower id, so that a swap of owner
+      // between rebuilds (equal radii) reads it with the right sign.
+      const bool flip = p_.id[i] > p_.id[j];
+      ContactHistory& h = pair_hist_[k];
+      if (flip) { h.shear = -h.shear; h.rolling = -h.rolling; }
+      const ContactOutput o = contact_force(c, pp, dt_, h);
+      if (flip) { h.shear = -h.shear; h.rolling = -h.rolling; }
+      PairSums& si = sums[i - base];
+      PairSums& sj = sums[j - base];
+      si.force += o.force;
+      si.torque += o.torque_i;
+      sj.force -= o.force;
+      sj.torque += o.torque_j;
+      if (o.rolling_capacity > 0.0) {
+        si.rolling += o.rolling;
+        si.capacity += o.rolling_capacity;
+        si.w_ref += o.rolling_capacity * wj;
+        sj.rolling -= o.rolling;
+        sj.capacity += o.rolling_capacity;
+        sj.w_ref += o.rolling_capacity * wi;
+      }
     }
-    pair_touch_[k] = 1;
-    const double dist = std::sqrt(dist2);
-    ContactInput c;
-    c.n = d / dist;
-    c.overlap = rs - dist;
-    c.r_eff = ri * rj / rs;
-    c.m_eff = p_.mass[i] * p_.mass[j] / (p_.mass[i] + p_.mass[j]);
-    c.arm_i = ri - 0.5 * c.overlap;
-    c.arm_j = rj - 0.5 * c.overlap;
-    const PairParams& pp = materials_.pair(p_.type[i], p_.type[j]);
-    c.area = pp.cohesion > 0.0 ? contact_area_spheres(dist, ri, rj) : 0.0;
-    const Vec3 wi = p_.omega.col(i), wj = p_.omega.col(j);
-    c.v_rel = p_.v.col(i) - p_.v.col(j) - (c.arm_i * wi + c.arm_j * wj).cross(c.n);
-    c.w_rel = wi - wj;
-    // History is kept as seen from the particle with the lower id, so that a swap of owner
-    // between rebuilds (equal radii) reads it with the right sign.
-    const bool flip = p_.id[i] > p_.id[j];
-    ContactHistory& h = pair_hist_[k];
-    if (flip) { h.shear = -h.shear; h.rolling = -h.rolling; }
-    pair_out_[k] = contact_force(c, pp, dt_, h);
-    if (flip) { h.shear = -h.shear; h.rolling = -h.rolling; }
   }
 }
 
 void Simulation::particle_forces() {
   const int64_t n = static_cast<int64_t>(p_.size());
+  const int nc = static_cast<int>(chunk_lo_.size());
 #pragma omp parallel for schedule(static)
   for (int64_t i = 0; i < n; ++i) {
     Vec3 f = p_.mass[i] * gravity_;
+    if (air_.enabled) f += drag_force(air_, p_.v.col(i), p_.radius[i]);
     Vec3 t = Vec3::Zero();
     Vec3 roll = Vec3::Zero(), w_ref = Vec3::Zero();
     double capacity = 0.0;
-    if (air_.enabled) f += drag_force(air_, p_.v.col(i), p_.radius[i]);
-    for (int e = inc_start_[i]; e < inc_start_[i + 1]; ++e) {
-      const int k = inc_item_[e];
-      if (!pair_touch_[k >= 0 ? k : ~k]) continue;
-      if (k >= 0) {
-        const ContactOutput& o = pair_out_[k];
-        f += o.force;
-        t += o.torque_i;
-        if (o.rolling_capacity > 0.0) {
-          roll += o.rolling;
-          capacity += o.rolling_capacity;
-          w_ref += o.rolling_capacity * p_.omega.col(pair_j_[k]);
-        }
-      } else {
-        const ContactOutput& o = pair_out_[~k];
-        f -= o.force;
-        t += o.torque_j;
-        if (o.rolling_capacity > 0.0) {
-          roll -= o.rolling;
-          capacity += o.rolling_capacity;
-          w_ref += o.rolling_capacity * p_.omega.col(pair_i_[~k]);
-        }
-      }
+    for (int ch = 0; ch < nc; ++ch) {
+      if (i < chunk_lo_[ch] || i >= chunk_hi_[ch]) continue;
+      const PairSums& s = pair_sums_[chunk_offset_[ch] + (i - chunk_lo_[ch])];
+      f += s.force;
+      t += s.torque;
+      roll += s.rolling;
+      capacity += s.capacity;
+      w_ref += s.w_ref;
     }
     wall_contacts(static_cast<int>(i), f, t, roll, capacity, w_ref);
     if (capacity > 0.0)
@@ -714,9 +741,12 @@ void Simulation::wall_contacts(int i, Vec3& force, Vec3& torque, Vec3& roll,
       w.corner[0] = w.corner[1] = w.corner[2] = -1;
     }
   }
-  if (nc == 0) {  // slots are kept packed: an empty first slot means all are empty
-    if (slots[0].mesh >= 0)
+  // Most particles touch no wall: the one-byte flag spares them a cache miss on their slots.
+  if (nc == 0) {
+    if (wall_in_use_[i]) {
       for (int s = 0; s < kWallSlots; ++s) slots[s] = WallSlot{};
+      wall_in_use_[i] = 0;
+    }
     return;
   }
   nc = reduce_wall_candidates(cand, nc);
@@ -764,6 +794,7 @@ void Simulation::wall_contacts(int i, Vec3& force, Vec3& torque, Vec3& roll,
     w_ref += out.rolling_capacity * w_wall;
   }
   for (int s = 0; s < kWallSlots; ++s) slots[s] = s < nc ? next[s] : WallSlot{};
+  wall_in_use_[i] = 1;
 }
 
 // ---------------------------------------------------------------------------------------

@@ -82,12 +82,12 @@ class Simulation {
   void rebuild();
   void carry_pair_history(const std::vector<int64_t>& old_keys,
                           const std::vector<ContactHistory>& old_hist);
-  void build_incidence();
+  void plan_pair_chunks();
   void bin_walls(bool statics);
   bool scan_after_drift();  // checks, sinks; returns true when a rebuild is due
   void compute_forces();
   void pair_forces();
-  void particle_forces();  // gather pair forces, walls, gravity, drag
+  void particle_forces();  // pair sums, walls, gravity, drag
   // Adds particle i's wall contacts; cdt rolling goes to the three rolling accumulators.
   void wall_contacts(int i, Vec3& force, Vec3& torque, Vec3& roll, double& capacity,
                      Vec3& w_ref);
@@ -128,9 +128,22 @@ class Simulation {
   std::vector<int> cell_of_;
   std::vector<int> pair_i_, pair_j_;
   std::vector<ContactHistory> pair_hist_;
-  std::vector<ContactOutput> pair_out_;     // per pair, one record for the gather ...
-  std::vector<uint8_t> pair_touch_;         // ... read only where the pair touches
-  std::vector<int> inc_start_, inc_item_;  // per particle: pair index k (i side) or ~k (j side)
+  std::vector<uint8_t> pair_touch_;         // per pair: touching at the last force pass
+  // Pair contacts are summed per particle straight from the pair loop (Newton's third law, as
+  // LIGGGHTS and LAMMPS' USER-OMP do), into one buffer per chunk of the pair list. A chunk's
+  // buffer spans only the particles its pairs touch (particles are sorted by cell, so that is
+  // about n / chunks plus a layer of cells), and particle i adds the buffers that hold it in
+  // chunk order. The chunks do not depend on the thread count (at most kPairChunks threads
+  // share them), so 1 to kPairChunks threads give the same bits; no per-pair record, no gather.
+  struct PairSums {
+    Vec3 force, torque, rolling, w_ref;
+    double capacity;
+  };
+  static constexpr int kPairChunks = 8;
+  std::vector<PairSums> pair_sums_;
+  std::vector<int64_t> chunk_start_;       // chunk c holds pairs [chunk_start_[c], chunk_start_[c+1])
+  std::vector<int> chunk_lo_, chunk_hi_;   // ... and touches particles [chunk_lo_[c], chunk_hi_[c])
+  std::vector<int64_t> chunk_offset_;      // ... whose sums start at pair_sums_[chunk_offset_[c]]
   std::vector<TriangleRef> tri_refs_;      // global triangle id -> (mesh, tri)
   CellIndex static_bins_;                  // static triangles by cell
   std::vector<int> moving_start_, moving_items_;  // moving triangles by particle (CSR)
@@ -138,6 +151,7 @@ class Simulation {
   std::vector<uint32_t> near_planes_;      // per particle: bit k set if plane k may touch it
   std::vector<Vec3Array> mesh_at_build_;
   std::vector<WallSlot> wall_slots_;       // kWallSlots per particle
+  std::vector<uint8_t> wall_in_use_;       // per particle: any of its slots holds a contact
 };
 
 }  // namespace dem
