@@ -105,7 +105,7 @@ class MeasurementRequest:
         """Stable hash of the request and the code version (hex, 32 characters)."""
         from afrlift import __version__
         request = self.to_dict()
-        request["run"].pop("threads")  # the core gives the same bits for any thread count
+        request["run"].pop("threads")  # the core gives the same bits for 1 to 8 threads
         payload = {"request": request, "code": CODE_VERSION, "afrlift": __version__}
         text = json.dumps(payload, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode("utf-8")).hexdigest()[:32]
