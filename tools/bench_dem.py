@@ -8,9 +8,11 @@ rho = 700 kg/m^3, Hertz + tangential history, dt = 5e-5 s, skin 2.5 mm), 1 and 2
 One simulation per N: an untimed warm-up (the lattice falls and packs), then timed segments
 of --steps steps alternating 1 and 2 threads (--repeats each, so a change of machine load
 hits both alike); the median of each is reported with the load average beside it. No asserts:
-the machine is shared and the numbers are noisy. On an oversubscribed machine (load above the
-core count) run it with OMP_WAIT_POLICY=passive: with libgomp's default spinning, two threads
-sharing busy cores were measured 50x slower than one (docs/performance.md).
+the machine is shared and the numbers are noisy. The wait policy decides the 2-thread figure:
+afrlift.dem sets GOMP_SPINCOUNT=5000 (a short spin, then sleep) unless OMP_WAIT_POLICY or
+GOMP_SPINCOUNT is set; libgomp's own default (300 000 spins) was measured 50x slower than one
+thread on oversubscribed cores, OMP_WAIT_POLICY=passive 1.5x instead of 1.9x on idle ones
+(docs/performance.md).
 """
 from __future__ import annotations
 
@@ -94,7 +96,8 @@ def main(argv=None) -> int:
     print("2T/1T: wall-clock speed-up; cpu bound: 2 x CPU per particle-step on 1 thread / on 2 "
           "threads (what two idle cores would give at best)")
     print(f"medians of {a.repeats} segments; nproc = {os.cpu_count()}; "
-          f"OMP_WAIT_POLICY = {os.environ.get('OMP_WAIT_POLICY', '(unset)')}; "
+          f"OMP_WAIT_POLICY = {os.environ.get('OMP_WAIT_POLICY', '(unset)')}, GOMP_SPINCOUNT = "
+          f"{os.environ.get('GOMP_SPINCOUNT', '(unset)')}; "
           f"loadavg: {open('/proc/loadavg').read().strip()}")
     return 0
 

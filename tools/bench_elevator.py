@@ -9,8 +9,8 @@ record prints its wall and CPU seconds (this process, all threads) and the 1-min
 average beside it; the summary line is the median. On a shared machine the CPU seconds are
 the steadier number: wall = CPU / (share of the cores this process got).
 
-OpenMP threads are told to sleep, not spin, while they wait (``OMP_WAIT_POLICY=PASSIVE``,
-unless set already): with spinning threads on oversubscribed cores the core ran 10x slower.
+OpenMP threads wait as afrlift.dem sets it (a short spin, then sleep; docs/performance.md):
+with unbounded spinning on oversubscribed cores the core ran 10x slower.
 """
 from __future__ import annotations
 
@@ -21,7 +21,6 @@ import statistics
 import sys
 import time
 
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # before the DEM library loads libgomp
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))

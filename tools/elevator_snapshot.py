@@ -12,11 +12,9 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import pathlib
 import sys
 
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # before the DEM library loads libgomp
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))

@@ -13,9 +13,6 @@ import csv
 import pathlib
 import sys
 
-import os
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # before the DEM library loads libgomp
-
 import yaml
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]

@@ -15,7 +15,7 @@ ABI_VERSION = 1
 # (many simulations side by side, as A3C runs them): 2 threads measured up to 50x slower than 1.
 # Threads that sleep at once pay a wake-up at every barrier: 2 threads gave only 1.5x at 50 000
 # particles on idle cores. A short spin (GOMP_SPINCOUNT iterations, some microseconds) before
-# sleeping gives both: 2.0x idle, and a bounded loss when oversubscribed. Set OMP_WAIT_POLICY or
+# sleeping gives both: 1.9x idle, and a bounded loss (+30 %) when oversubscribed. Set OMP_WAIT_POLICY or
 # GOMP_SPINCOUNT to override.
 if "OMP_WAIT_POLICY" not in os.environ:
     os.environ.setdefault("GOMP_SPINCOUNT", "5000")
