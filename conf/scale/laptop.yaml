@@ -2,17 +2,22 @@
 # Laptop scale: +experiment=wood end to end on two CPU cores. Keeps the article's radii,
 # materials, geometry and physics; shrinks only counts: a periodic 13 cm slice, one bucket
 # per record, one training context (so the fill is one sweep of the 0.05 m/s grid: 31 records),
-# 160 x 96 images, a width-8 UNET, 2 A3C workers.
+# 320 x 208 images (the 5 mm particles 2 px in radius; at 160 x 96 they were 1 px and the dice
+# stalled near 0.9), a width-8 UNET trained for 5 minutes of two cores (the vision stage's laptop
+# run: test dice 0.952, docs/vision.md), 2 A3C workers.
 scene:
   slice: true
   buckets_measured: 1
 fill:
   workers: 2
 vision:
-  data: {width: 160, height: 96, train_images: 480, test_images: 120, shifted_images: 120,
+  data: {width: 320, height: 208, train_images: 800, test_images: 200, shifted_images: 150,
          sprites_per_material: 150, shifted_sprites: 60}
   model_width: 8
-  train: {epochs: 12, num_threads: 2, time_limit_s: 150.0, patience: 10}
+  # median_ksize 0: a 3 px median at this resolution erases the 2 px particles it should keep;
+  # the 300 s budget counts CPU seconds per thread, so a busy machine trains as long, not less.
+  train: {epochs: 30, num_threads: 2, batch_size: 4, lr: 2.0e-3, lr_schedule: cosine_time,
+          median_ksize: 0, time_limit_s: 300.0, time_clock: cpu, patience: 10}
 rl:
   a3c: {processes: 2, episodes_per_process: 150}
 evaluation:
