@@ -16,7 +16,8 @@ vision:
   model_width: 8
   # median_ksize 0: a 3 px median at this resolution erases the 2 px particles it should keep;
   # the 300 s budget counts CPU seconds per thread, so a busy machine trains as long, not less.
-  train: {epochs: 30, num_threads: 2, batch_size: 4, lr: 2.0e-3, lr_schedule: cosine_time,
+  # The learning rate stays the model group's (the article's: UNET 1e-3, TransUNET 1e-4).
+  train: {epochs: 30, num_threads: 2, batch_size: 4, lr_schedule: cosine_time,
           median_ksize: 0, time_limit_s: 300.0, time_clock: cpu, patience: 10}
 rl:
   a3c: {processes: 2, episodes_per_process: 150}
