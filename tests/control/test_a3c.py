@@ -69,9 +69,12 @@ def test_a3c_learns_a_known_optimum_and_greedy_evaluation_reaches_it(tmp_path):
     # for "wood" and 1.35-1.65 m/s for "paper"; worse on both sides of it.
     # One worker process: the run is then bit-reproducible (two Hogwild workers interleave their
     # updates differently on every run, so a learning assertion on them is a coin toss; their
-    # reliability over seeds is measured by tools/a3c_seed_reliability.py instead).
+    # reliability over seeds is measured by tools/a3c_seed_reliability.py instead). Clipping at
+    # 1.0 learnt this table from all 12 seeds tried on one worker (the default 5.0: 10 of 12), so
+    # the assertion does not hang on one seed's luck should another CPU round differently.
     fac = factory(above=0.8)
-    cfg = A3CConfig(processes=1, episodes_per_process=2000, seed=2, lr=1e-3, checkpoint_every=50)
+    cfg = A3CConfig(processes=1, episodes_per_process=2000, seed=2, lr=1e-3, max_grad_norm=1.0,
+                    checkpoint_every=50)
     trainer = A3CTrainer(cfg, fac, tmp_path / "run")
     trainer.train(resume=False)
     env = fac()
