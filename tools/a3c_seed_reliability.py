@@ -20,13 +20,11 @@ import time
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "tests" / "control"))
 
-from control_fixtures import DiscMasks, TableMeasure, contexts  # noqa: E402
+from control_fixtures import DiscMasks, TableMeasure, contexts, start_scenarios  # noqa: E402
 
 from afrlift.control import EnvFactory  # noqa: E402
 from afrlift.control.a3c import A3CConfig, A3CTrainer  # noqa: E402
-from afrlift.control.evaluate import Scenario, evaluate  # noqa: E402
-
-STARTS = (0.5, 0.7, 1.25, 1.55, 1.8, 2.0)
+from afrlift.control.evaluate import evaluate  # noqa: E402
 
 
 def parse_overrides(items: list[str]) -> dict:
@@ -50,7 +48,7 @@ def main() -> None:
     args = ap.parse_args()
     overrides = parse_overrides(args.set)
     fac = EnvFactory(TableMeasure(above=0.8), DiscMasks(), contexts())
-    scenarios = [Scenario(f"{c.material}_{v}", c, v) for c in contexts().contexts for v in STARTS]
+    scenarios = start_scenarios()
     ok = 0
     for seed in range(args.first_seed, args.first_seed + args.seeds):
         t0 = time.perf_counter()

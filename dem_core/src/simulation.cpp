@@ -328,11 +328,12 @@ void Simulation::rebuild() {
   std::vector<int> order;
   sort_by_cell(grid_, p_, cells_, cell_of_, order);
   std::vector<WallSlot> slots(p_.size() * kWallSlots);
-  for (size_t k = 0; k < order.size(); ++k)
-    std::copy_n(wall_slots_.begin() + static_cast<size_t>(order[k]) * kWallSlots, kWallSlots, slots.begin() + k * kWallSlots);
-  wall_slots_.swap(slots);
   std::vector<uint8_t> in_use(p_.size());
-  for (size_t k = 0; k < order.size(); ++k) in_use[k] = wall_in_use_[order[k]];
+  for (size_t k = 0; k < order.size(); ++k) {
+    std::copy_n(wall_slots_.begin() + static_cast<size_t>(order[k]) * kWallSlots, kWallSlots, slots.begin() + k * kWallSlots);
+    in_use[k] = wall_in_use_[order[k]];
+  }
+  wall_slots_.swap(slots);
   wall_in_use_.swap(in_use);
 
   build_pairs(grid_, p_, cells_, skin_, pair_i_, pair_j_);
@@ -511,14 +512,15 @@ bool Simulation::scan_after_drift() {
           break;
         }
     std::vector<WallSlot> slots;
-    slots.reserve(wall_slots_.size());
-    for (int64_t i = 0; i < n; ++i)
-      if (!gone[i]) slots.insert(slots.end(), wall_slots_.begin() + i * kWallSlots, wall_slots_.begin() + (i + 1) * kWallSlots);
-    wall_slots_.swap(slots);
     std::vector<uint8_t> in_use;
+    slots.reserve(wall_slots_.size());
     in_use.reserve(n);
     for (int64_t i = 0; i < n; ++i)
-      if (!gone[i]) in_use.push_back(wall_in_use_[i]);
+      if (!gone[i]) {
+        slots.insert(slots.end(), wall_slots_.begin() + i * kWallSlots, wall_slots_.begin() + (i + 1) * kWallSlots);
+        in_use.push_back(wall_in_use_[i]);
+      }
+    wall_slots_.swap(slots);
     wall_in_use_.swap(in_use);
     // Pair indices are stale once particles are removed; keep history through the id keys.
     std::vector<int64_t> ids = p_.id;

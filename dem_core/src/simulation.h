@@ -133,8 +133,8 @@ class Simulation {
   // LIGGGHTS and LAMMPS' USER-OMP do), into one buffer per chunk of the pair list. A chunk's
   // buffer spans only the particles its pairs touch (particles are sorted by cell, so that is
   // about n / chunks plus a layer of cells), and particle i adds the buffers that hold it in
-  // chunk order. The chunks do not depend on the thread count (at most kPairChunks threads
-  // share them), so 1 to kPairChunks threads give the same bits; no per-pair record, no gather.
+  // chunk order. There are kPairChunks chunks for 1 to kPairChunks threads (more threads get one
+  // chunk each), so 1 to kPairChunks threads give the same bits; no per-pair record, no gather.
   struct PairSums {
     Vec3 force, torque, rolling, w_ref;
     double capacity;

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import pathlib
 from dataclasses import dataclass, field
 
@@ -22,20 +21,13 @@ import numpy as np
 from afrlift._atomic import atomic_path
 from afrlift.control.context import ElevatorContext
 from afrlift.elevator import PSD, Infeed, MeasurementRequest, OutcomeStore, RunRecord
+from afrlift.vision._files import sha256_file
 
 
 def content_key(obj, n: int = 16) -> str:
     """Stable short hash of a JSON-serialisable object (keys sorted)."""
     text = json.dumps(obj, sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:n]
-
-
-def sha256_file(path: str | os.PathLike) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
 
 
 @dataclass(frozen=True)

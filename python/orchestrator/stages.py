@@ -27,8 +27,8 @@ import numpy as np
 
 from afrlift._atomic import write_text_atomic
 from afrlift.control.context import ElevatorContext
-
-from orchestrator.adapters import RecordMasks, RenderSpec, StoreMeasure, content_key, sha256_file
+from afrlift.vision._files import sha256_file
+from orchestrator.adapters import RecordMasks, RenderSpec, StoreMeasure, content_key
 from orchestrator.build import Plan
 
 log = logging.getLogger("orchestrator")

@@ -104,6 +104,12 @@ def contexts():
                              ElevatorContext("paper", (0.43, 0.05, 0.52))))
 
 
+def start_scenarios(starts=(0.5, 0.7, 1.25, 1.55, 1.8, 2.0)):
+    """Greedy-evaluation scenarios: each training context from each start speed [m/s]."""
+    from afrlift.control.evaluate import Scenario
+    return [Scenario(f"{c.material}_{v}", c, v) for c in contexts().contexts for v in starts]
+
+
 @dataclass(frozen=True)
 class CountingMeasure:
     """TableMeasure that appends one line per call to a file (counts simulations across

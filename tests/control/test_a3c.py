@@ -3,12 +3,12 @@ import json
 
 import pytest
 import torch
-from control_fixtures import CrashOnceFactory, DiscMasks, TableMeasure, contexts
+from control_fixtures import CrashOnceFactory, DiscMasks, TableMeasure, contexts, start_scenarios
 
 from afrlift.control import EnvFactory
 from afrlift.control.a3c import A3CConfig, A3CTrainer, load_model, transfer_gradients
 from afrlift.control.checkpoint import load_checkpoint
-from afrlift.control.evaluate import Scenario, evaluate
+from afrlift.control.evaluate import evaluate
 from afrlift.control.logs import read_csv
 from afrlift.control.net import ActorCritic
 
@@ -77,10 +77,7 @@ def test_a3c_learns_a_known_optimum_and_greedy_evaluation_reaches_it(tmp_path):
                     checkpoint_every=50)
     trainer = A3CTrainer(cfg, fac, tmp_path / "run")
     trainer.train(resume=False)
-    env = fac()
-    starts = (0.5, 0.7, 1.25, 1.55, 1.8, 2.0)
-    scenarios = [Scenario(f"{c.material}_{v}", c, v) for c in contexts().contexts for v in starts]
-    traces = evaluate(trainer.model, env, scenarios)
+    traces = evaluate(trainer.model, fac(), start_scenarios())
     failed = [(t.scenario.name, t.speeds) for t in traces if not t.success]
     assert not failed, failed
     for t in traces:
