@@ -634,11 +634,14 @@ void Simulation::pair_forces() {
       }
       pair_touch_[k] = 1;
       const double dist = std::sqrt(dist2);
+      const double mi = p_.mass[i], mj = p_.mass[j];
+      // One division serves R* = ri rj / rs and m* = mi mj / (mi + mj).
+      const double inv = 1.0 / (rs * (mi + mj));
       ContactInput c;
-      c.n = d / dist;
+      c.n = d * (1.0 / dist);
       c.overlap = rs - dist;
-      c.r_eff = ri * rj / rs;
-      c.m_eff = p_.mass[i] * p_.mass[j] / (p_.mass[i] + p_.mass[j]);
+      c.r_eff = ri * rj * (mi + mj) * inv;
+      c.m_eff = mi * mj * rs * inv;
       c.arm_i = ri - 0.5 * c.overlap;
       c.arm_j = rj - 0.5 * c.overlap;
       const PairParams& pp = materials_.pair(p_.type[i], p_.type[j]);
