@@ -3,8 +3,8 @@
 # materials, geometry and physics; shrinks only counts: a periodic 13 cm slice, one bucket
 # per record, one training context (so the fill is one sweep of the 0.05 m/s grid: 31 records),
 # 320 x 208 images (the 5 mm particles 2 px in radius; at 160 x 96 they were 1 px and the dice
-# stalled near 0.9), a width-8 UNET trained for 5 minutes of two cores (the vision stage's laptop
-# run: test dice 0.952, docs/vision.md), 2 A3C workers.
+# stalled near 0.9), a width-8 UNET trained for 5 minutes of two cores on crops (docs/vision.md),
+# 2 A3C workers.
 scene:
   slice: true
   buckets_measured: 1
@@ -17,8 +17,13 @@ vision:
   # median_ksize 0: a 3 px median at this resolution erases the 2 px particles it should keep;
   # the 300 s budget counts CPU seconds per thread, so a busy machine trains as long, not less.
   # The learning rate stays the model group's (the article's: UNET 1e-3, TransUNET 1e-4).
-  train: {epochs: 30, num_threads: 2, batch_size: 4, lr_schedule: cosine_time,
-          median_ksize: 0, time_limit_s: 300.0, time_clock: cpu, patience: 10}
+  # A UNET trains on 96 x 160 crops, 80 % of them centred on material, 6 per image and epoch:
+  # the discharge covers ~1 % of a frame, and whole frames spent the budget on casing
+  # (docs/vision.md). TransUNET trains on whole frames (its input size is fixed).
+  crop_size: [96, 160]
+  train: {epochs: 30, num_threads: 2, batch_size: 8, lr_schedule: cosine_time,
+          median_ksize: 0, time_limit_s: 300.0, time_clock: cpu, patience: 10,
+          crops_per_image: 6, crop_foreground: 0.8}
 rl:
   a3c: {processes: 2, episodes_per_process: 150}
 evaluation:

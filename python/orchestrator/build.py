@@ -114,6 +114,9 @@ def build_plan(c: dict, base_dir: str | pathlib.Path = ".") -> Plan:
     if w is not None:
         _check(isinstance(w, int) and 1 <= w <= 1024, "vision.model_width", w, "integer in [1, 1024]")
         tr["model_kwargs"] = model_kwargs_for(tr["model"], w)
+    crop = c["vision"].get("crop_size")
+    if crop is not None and tr["model"] == "unet":
+        tr["crop_size"] = list(crop)
     train = _make("vision.train", TrainConfig.from_dict, tr)
     a3c = _make("rl.a3c", lambda d: A3CConfig(**d), c["rl"]["a3c"])
     env_d = dict(c["rl"]["env"])

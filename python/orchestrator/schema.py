@@ -127,6 +127,10 @@ class VisionSchema:
     """Network width set by the scale (None: ``train.model_kwargs`` as given). UNET: its
     ``width`` (article: 64). TransUNET: 64 or more = the article's size (``model_kwargs`` {}),
     less = CNN widths (w, 2w, 4w) with an 8w embedding."""
+    crop_size: Optional[List[int]] = None
+    """Training crops [height, width] set by the scale, for the models that can train on crops
+    (UNET: ``train.crop_size``); TransUNET's positional encoding fixes its input size, so it
+    trains on whole frames whatever this says. None: ``train.crop_size`` as given."""
 
 
 @dataclass

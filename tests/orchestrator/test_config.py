@@ -60,6 +60,16 @@ def test_transunet_group_uses_the_articles_learning_rate(tmp_path):
     assert full.train.model_kwargs == {} and full.train.epochs == 30   # article size
     assert [c.material for c in plan.training_contexts] == ["paper"]
     assert plan.training_contexts[0].psd == (0.43, 0.05, 0.52)
+    assert plan.train.crop_size is None                                # fixed input size
+
+
+def test_laptop_unet_trains_on_crops_and_full_scale_on_whole_frames(tmp_path):
+    plan = plan_of(["+experiment=wood"], tmp_path)
+    assert plan.train.crop_size == (96, 160) and plan.train.crops_per_image == 6
+    full = plan_of(["+experiment=wood", "scale=full"], tmp_path)
+    assert full.train.crop_size is None
+    with pytest.raises(Exception, match=r"crop_size.*multiple of 16"):
+        plan_of(["+experiment=wood", "vision.crop_size=[100,160]"], tmp_path)
 
 
 def test_unknown_key_fails_at_composition_naming_it():

@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from afrlift.vision.checkpoint import CheckpointError, load_checkpoint
-from afrlift.vision.train import measure_cpu_bf16, train
+from afrlift.vision.train import measure_cpu_bf16, random_crops, train
 from afrlift.vision.train_config import TrainConfig
 
 
@@ -155,3 +155,46 @@ def test_cosine_time_cuts_the_last_epoch_at_the_budget(tmp_path, data):
     row = res.history[0]
     assert 0 < row["epoch_images"] < 400
     assert row["train_seconds"] < 5.0
+
+
+def test_foreground_crops_hold_the_one_material_pixel_and_plain_crops_are_inside_the_frame():
+    x = torch.arange(2 * 3 * 40 * 64, dtype=torch.float32).reshape(2, 3, 40, 64)
+    y = torch.zeros(2, 1, 40, 64)
+    y[0, 0, 37, 5] = 1.0                      # near a corner: the crop must be clamped
+    y[1, 0, 2, 60] = 1.0
+    gen = torch.Generator().manual_seed(0)
+    for _ in range(20):
+        xc, yc = random_crops(x, y, (16, 32), 1.0, gen)
+        assert xc.shape == (2, 3, 16, 32) and yc.shape == (2, 1, 16, 32)
+        assert yc.sum(dim=(1, 2, 3)).tolist() == [1.0, 1.0]
+        # the image crop is the same window as the mask crop: x is an index ramp
+        for b in range(2):
+            top, left = divmod(int(xc[b, 0, 0, 0]) - b * 3 * 40 * 64, 64)
+            assert torch.equal(xc[b], x[b, :, top:top + 16, left:left + 32])
+            assert torch.equal(yc[b], y[b, :, top:top + 16, left:left + 32])
+    tops = set()
+    for _ in range(50):
+        xc, _ = random_crops(x, y, (16, 32), 0.0, gen)
+        top, left = divmod(int(xc[0, 0, 0, 0]), 64)
+        assert 0 <= top <= 40 - 16 and 0 <= left <= 64 - 32
+        tops.add(top)
+    assert len(tops) > 5                       # plain crops are spread over the frame
+    a = random_crops(x, y, (16, 32), 0.5, torch.Generator().manual_seed(3))
+    b = random_crops(x, y, (16, 32), 0.5, torch.Generator().manual_seed(3))
+    assert torch.equal(a[0], b[0])             # seeded: the same crops again
+
+
+def test_training_on_crops_learns_and_is_scored_on_whole_frames(tmp_path):
+    train_set, test_set = Discs(24, seed=0, size=64), Discs(8, seed=1, size=64)
+    res = train(cfg(epochs=8, crop_size=(32, 32), crop_foreground=0.5), train_set, test_set, tmp_path)
+    assert res.best_dice > 0.8                 # scored on the 64 x 64 test frames
+
+
+def test_crop_config_errors_name_the_key():
+    with pytest.raises(ValueError, match=r"TrainConfig.crop_size must be None or \(height, width\).*\(100, 160\)"):
+        TrainConfig(crop_size=(100, 160))
+    with pytest.raises(ValueError, match=r"TrainConfig.crop_size needs model 'unet'"):
+        TrainConfig(model="transunet", model_kwargs={}, crop_size=(96, 160))
+    with pytest.raises(ValueError, match=r"TrainConfig.crop_foreground"):
+        TrainConfig(crop_foreground=1.5)
+    assert TrainConfig(crop_size=[96, 160]).to_dict()["crop_size"] == [96, 160]

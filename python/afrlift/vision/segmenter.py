@@ -45,7 +45,9 @@ class Segmenter:
             torch.set_num_threads(num_threads)
         self.device = torch.device(device)
         self.model = model.to(self.device).eval()
-        self.net = fold_batchnorm(self.model) if fuse else self.model
+        # channels-last (NHWC): oneDNN's fastest layout for these convolutions (1.5x per frame
+        # for a width-8 UNET on one core, docs/vision.md); the numbers are the same
+        self.net = (fold_batchnorm(self.model) if fuse else self.model).to(memory_format=torch.channels_last)
         self.amp = amp
         self.median_ksize = median_ksize
         self.threshold = threshold
@@ -88,7 +90,7 @@ class Segmenter:
             if ph or pw:
                 x = F.pad(x, (0, pw, 0, ph), mode="reflect" if min(h, w) > max(ph, pw) else "replicate")
             with self._autocast():
-                logits = self.net(x)
+                logits = self.net(x.contiguous(memory_format=torch.channels_last))
             logits = logits[:, 0, :h, :w].float()
             out[i:i + len(x)] = torch.sigmoid(logits).cpu().numpy()
         return out[0] if single else out

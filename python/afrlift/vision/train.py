@@ -59,6 +59,12 @@ def _device(config: TrainConfig) -> torch.device:
     return torch.device("cpu")
 
 
+def to_input(x: torch.Tensor, device: torch.device) -> torch.Tensor:
+    """A batch as the network takes it: channels-last (NHWC), the layout oneDNN's convolutions
+    are fastest in; a width-8 UNET trains 1.6x faster with it on the CPU (docs/vision.md)."""
+    return x.to(device).contiguous(memory_format=torch.channels_last)
+
+
 def _autocast(device: torch.device, dtype: torch.dtype | None):
     if dtype is None:
         return contextlib.nullcontext()
@@ -76,7 +82,7 @@ def measure_cpu_bf16(model: nn.Module, images: torch.Tensor, masks: torch.Tensor
         for k in range(steps + 1):  # the first step warms up and is not counted
             t0 = time.perf_counter()
             with _autocast(torch.device("cpu"), dtype):
-                loss = loss_fn(probe(images).float(), masks)
+                loss = loss_fn(probe(to_input(images, torch.device("cpu"))).float(), masks)
             loss.backward()
             probe.zero_grad(set_to_none=True)
             if k:
@@ -94,6 +100,28 @@ def _make_scheduler(opt: torch.optim.Optimizer, config: TrainConfig):
         return torch.optim.lr_scheduler.ReduceLROnPlateau(opt, mode="max", factor=config.lr_gamma,
                                                           patience=config.lr_step, min_lr=config.lr_min)
     return torch.optim.lr_scheduler.LambdaLR(opt, lambda _: 1.0)
+
+
+def random_crops(x: torch.Tensor, y: torch.Tensor, size: tuple[int, int], foreground: float,
+                 gen: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
+    """One (h, w) crop of each image of a batch (N, C, H, W) and of its mask: with probability
+    ``foreground`` centred on one of the mask's material pixels (where it has any), else
+    anywhere; crops are clamped inside the frame (a frame smaller than the crop is used whole)."""
+    h, w = min(size[0], x.shape[-2]), min(size[1], x.shape[-1])
+    xs, ys = [], []
+    for b in range(len(x)):
+        pick = torch.rand(2, generator=gen)
+        top = int(pick[0] * (x.shape[-2] - h + 1))
+        left = int(pick[1] * (x.shape[-1] - w + 1))
+        if float(torch.rand(1, generator=gen)) < foreground:
+            fg = torch.nonzero(y[b, 0] > 0.5)
+            if len(fg):
+                r, c = fg[int(torch.randint(len(fg), (1,), generator=gen))].tolist()
+                top = min(max(r - h // 2, 0), x.shape[-2] - h)
+                left = min(max(c - w // 2, 0), x.shape[-1] - w)
+        xs.append(x[b, :, top:top + h, left:left + w])
+        ys.append(y[b, :, top:top + h, left:left + w])
+    return torch.stack(xs), torch.stack(ys)
 
 
 def _stack(dataset) -> tuple[torch.Tensor, torch.Tensor]:
@@ -116,7 +144,7 @@ def evaluate(model: nn.Module, images: torch.Tensor, masks: torch.Tensor, *, bat
     total = 0.0
     logit_thr = math.log(threshold / (1 - threshold))
     for i in range(0, len(images), batch_size):
-        x = images[i:i + batch_size].to(device)
+        x = to_input(images[i:i + batch_size], device)
         y = masks[i:i + batch_size].to(device)
         with _autocast(device, amp_dtype):
             logits = model(x)
@@ -152,7 +180,7 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
     kwargs = dict(config.model_kwargs)
     if config.model == "transunet" and "img_size" not in kwargs:
         kwargs["img_size"] = tuple(x_train.shape[-2:])
-    model = build_model(config.model, **kwargs).to(device)
+    model = build_model(config.model, **kwargs).to(device, memory_format=torch.channels_last)
     opt = torch.optim.Adam(model.parameters(), lr=config.lr, weight_decay=config.weight_decay)
     sched = _make_scheduler(opt, config)
     use_cuda_amp = device.type == "cuda" and config.amp in ("auto", "on")
@@ -237,7 +265,8 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
         # everything random in an epoch comes from (seed, epoch): resuming gives the same run
         torch.manual_seed(config.seed * 1_000_003 + epoch)
         gen = torch.Generator().manual_seed(config.seed * 7_919 + epoch)
-        perm = torch.randperm(len(x_train), generator=gen)
+        passes = config.crops_per_image if config.crop_size is not None else 1
+        perm = torch.randperm(len(x_train) * passes, generator=gen) % len(x_train)
         model.train()
         total, seen = 0.0, 0
         batches = range(0, len(perm), config.batch_size)
@@ -260,13 +289,15 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
                     group["lr"] = config.lr_min + (config.lr - config.lr_min) * 0.5 * (1 + math.cos(math.pi * frac))
             idx = perm[i:i + config.batch_size]
             x, y = x_train[idx], y_train[idx]
+            if config.crop_size is not None:
+                x, y = random_crops(x, y, config.crop_size, config.crop_foreground, gen)
             if config.augment_flips:
                 flips = torch.rand(2, generator=gen)
                 if flips[0] < 0.5:
                     x, y = x.flip(-1), y.flip(-1)
                 if flips[1] < 0.5:
                     x, y = x.flip(-2), y.flip(-2)
-            x, y = x.to(device), y.to(device)
+            x, y = to_input(x, device), y.to(device)
             opt.zero_grad(set_to_none=True)
             with _autocast(device, amp_dtype):
                 logits = model(x)

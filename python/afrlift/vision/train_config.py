@@ -41,6 +41,15 @@ class TrainConfig:
     min_delta: improvement in test dice that counts as better.
     median_ksize: median filter of the preprocessing [px] (0: none).
     augment_flips: random horizontal/vertical flips of training batches.
+    crop_size: (height, width) of the random crops a UNET trains on, each a multiple of 16
+        (None: whole frames). The network is fully convolutional, so it is scored and used on
+        whole frames; a crop costs its share of the pixels, so a time budget sees that many
+        times more samples. The discharge covers ~1 % of a window frame: most of a whole frame
+        teaches nothing new.
+    crops_per_image: crops of each image per epoch (with ``crop_size``): an epoch then covers
+        about as many pixels as one of whole frames, and the test set is scored once per epoch.
+    crop_foreground: share of the crops centred on a random material pixel of their frame
+        (nnU-Net's foreground oversampling, 1/3 there); the others lie anywhere.
     amp: mixed precision. On CUDA "auto"/"on" = float16 autocast + GradScaler. On the CPU
         "auto" times a few bfloat16-autocast steps against float32 and keeps bf16 only if
         faster (recorded in the history); "on" forces bf16; "off" is float32 everywhere.
@@ -74,6 +83,9 @@ class TrainConfig:
     min_delta: float = 0.0
     median_ksize: int = 0
     augment_flips: bool = True
+    crop_size: tuple[int, int] | None = None
+    crops_per_image: int = 1
+    crop_foreground: float = 0.33
     amp: str = "auto"
     device: str = "auto"
     num_threads: int = 2
@@ -103,6 +115,18 @@ class TrainConfig:
         check_range("TrainConfig.min_delta", self.min_delta, 0.0, 1.0)
         check_choice("TrainConfig.median_ksize", self.median_ksize, MEDIAN_KSIZES)
         check_choice("TrainConfig.augment_flips", self.augment_flips, (True, False))
+        if self.crop_size is not None:
+            crop = self.crop_size
+            if (not isinstance(crop, (tuple, list)) or len(crop) != 2
+                    or not all(isinstance(c, int) and c >= 16 and c % 16 == 0 for c in crop)):
+                raise ValueError("TrainConfig.crop_size must be None or (height, width), each a "
+                                 f"multiple of 16 and >= 16, got {crop!r}")
+            if self.model != "unet":
+                raise ValueError(f"TrainConfig.crop_size needs model 'unet' (got {self.model!r}: "
+                                 "its positional encoding fixes the input size); set it to None")
+            object.__setattr__(self, "crop_size", tuple(crop))
+        check_range("TrainConfig.crops_per_image", self.crops_per_image, 1, 10_000, integer=True)
+        check_range("TrainConfig.crop_foreground", self.crop_foreground, 0.0, 1.0)
         check_choice("TrainConfig.amp", self.amp, AMP_MODES)
         check_choice("TrainConfig.device", self.device, DEVICES)
         check_range("TrainConfig.num_threads", self.num_threads, 1, 1024, integer=True)
@@ -116,7 +140,10 @@ class TrainConfig:
                              f"got {self.time_limit_s!r}")
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        d = asdict(self)
+        if d["crop_size"] is not None:
+            d["crop_size"] = list(d["crop_size"])  # as JSON and checkpoints hold it
+        return d
 
     @classmethod
     def from_dict(cls, d: dict) -> "TrainConfig":
