@@ -39,16 +39,23 @@ def test_frictionless_lip_release_is_earlier_than_with_friction():
 
 @pytest.mark.slow
 def test_dem_full_bucket_first_release_moves_earlier_with_speed_as_theory(tmp_path):
+    # The angle at which the first 2 % of a bucket has left is one realisation of a chaotic
+    # pour: at 1.5 m/s it scattered from -46 to +30 deg over seeds 0-2 and two builds of the
+    # core that differ only in round-off; at 2.0 m/s from -59 to -44. The mean of three seeds
+    # is what is held to the theory.
     pytest.importorskip("afrlift.dem")
     from afrlift.elevator.measure import run_measurement
     sc = SceneConfig(buckets_measured=1)
     got, want = [], []
     for v in (1.5, 2.0):
-        # a feed fast enough that every bucket is brim-full (fill = capacity)
-        req = MeasurementRequest(scene=sc, speed=v, infeed=Infeed(5.0, "m/s"),
-                                 run=RunConfig(frames_per_bucket=0))
-        rec = run_measurement(req, cache_dir=tmp_path)
-        got.append(rec.extra["release_angle_deg"][0])  # 2 % of the bucket's mass has left
+        angles = []
+        for seed in (0, 1, 2):
+            # a feed fast enough that every bucket is brim-full (fill = capacity)
+            req = MeasurementRequest(scene=sc, speed=v, infeed=Infeed(5.0, "m/s"), seed=seed,
+                                     run=RunConfig(frames_per_bucket=0))
+            rec = run_measurement(req, cache_dir=tmp_path)
+            angles.append(rec.extra["release_angle_deg"][0])  # 2 % of the bucket's mass has left
+        got.append(float(np.mean(angles)))
         want.append(math.degrees(lip_release_angle(PROFILE, v, sc.pulley_radius,
                                                    friction=req.material.wall_friction)))
     assert got[1] < got[0] - 10.0, (got, want)
