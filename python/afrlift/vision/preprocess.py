@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
+import torch
 
 from afrlift.vision._checks import check_choice
 
@@ -25,3 +26,10 @@ def preprocess(images: np.ndarray, median_ksize: int = 3) -> np.ndarray:
         arr = np.stack([cv2.medianBlur(np.ascontiguousarray(a), median_ksize) for a in arr])
     out = arr.transpose(0, 3, 1, 2).astype(np.float32) / 255.0
     return out[0] if single else np.ascontiguousarray(out)
+
+
+def to_network_layout(x: torch.Tensor, device: torch.device | str = "cpu") -> torch.Tensor:
+    """A batch (N, 3, H, W) as the networks take it, in training and inference alike: on
+    ``device`` and channels-last (NHWC), the layout oneDNN's convolutions are fastest in (a
+    width-8 UNET trains 1.6x and infers 1.5x faster with it on the CPU, docs/vision.md)."""
+    return x.to(device).contiguous(memory_format=torch.channels_last)

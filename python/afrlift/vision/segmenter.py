@@ -18,7 +18,7 @@ import torch.nn.functional as F
 from afrlift.vision._checks import check_choice, check_range
 from afrlift.vision.checkpoint import load_checkpoint, model_from_checkpoint
 from afrlift.vision.models.fuse import fold_batchnorm
-from afrlift.vision.preprocess import preprocess
+from afrlift.vision.preprocess import preprocess, to_network_layout
 
 AMP_MODES = ("off", "bf16")
 
@@ -45,8 +45,7 @@ class Segmenter:
             torch.set_num_threads(num_threads)
         self.device = torch.device(device)
         self.model = model.to(self.device).eval()
-        # channels-last (NHWC): oneDNN's fastest layout for these convolutions (1.5x per frame
-        # for a width-8 UNET on one core, docs/vision.md); the numbers are the same
+        # channels-last, as its inputs (preprocess.to_network_layout); the numbers are the same
         self.net = (fold_batchnorm(self.model) if fuse else self.model).to(memory_format=torch.channels_last)
         self.amp = amp
         self.median_ksize = median_ksize
@@ -90,7 +89,7 @@ class Segmenter:
             if ph or pw:
                 x = F.pad(x, (0, pw, 0, ph), mode="reflect" if min(h, w) > max(ph, pw) else "replicate")
             with self._autocast():
-                logits = self.net(x.contiguous(memory_format=torch.channels_last))
+                logits = self.net(to_network_layout(x, self.device))
             logits = logits[:, 0, :h, :w].float()
             out[i:i + len(x)] = torch.sigmoid(logits).cpu().numpy()
         return out[0] if single else out

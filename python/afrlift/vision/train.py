@@ -28,6 +28,7 @@ from afrlift.vision.checkpoint import load_checkpoint, save_checkpoint
 from afrlift.vision.metrics import ScoreAccumulator, SegmentationScores
 from afrlift.vision.models import build_model, count_parameters
 from afrlift.vision.plots import plot_curves
+from afrlift.vision.preprocess import to_network_layout
 from afrlift.vision.train_config import RESUMABLE_CHANGES, TrainConfig
 
 
@@ -59,12 +60,6 @@ def _device(config: TrainConfig) -> torch.device:
     return torch.device("cpu")
 
 
-def to_input(x: torch.Tensor, device: torch.device) -> torch.Tensor:
-    """A batch as the network takes it: channels-last (NHWC), the layout oneDNN's convolutions
-    are fastest in; a width-8 UNET trains 1.6x faster with it on the CPU (docs/vision.md)."""
-    return x.to(device).contiguous(memory_format=torch.channels_last)
-
-
 def _autocast(device: torch.device, dtype: torch.dtype | None):
     if dtype is None:
         return contextlib.nullcontext()
@@ -82,7 +77,7 @@ def measure_cpu_bf16(model: nn.Module, images: torch.Tensor, masks: torch.Tensor
         for k in range(steps + 1):  # the first step warms up and is not counted
             t0 = time.perf_counter()
             with _autocast(torch.device("cpu"), dtype):
-                loss = loss_fn(probe(to_input(images, torch.device("cpu"))).float(), masks)
+                loss = loss_fn(probe(to_network_layout(images)).float(), masks)
             loss.backward()
             probe.zero_grad(set_to_none=True)
             if k:
@@ -144,7 +139,7 @@ def evaluate(model: nn.Module, images: torch.Tensor, masks: torch.Tensor, *, bat
     total = 0.0
     logit_thr = math.log(threshold / (1 - threshold))
     for i in range(0, len(images), batch_size):
-        x = to_input(images[i:i + batch_size], device)
+        x = to_network_layout(images[i:i + batch_size], device)
         y = masks[i:i + batch_size].to(device)
         with _autocast(device, amp_dtype):
             logits = model(x)
@@ -297,7 +292,7 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
                     x, y = x.flip(-1), y.flip(-1)
                 if flips[1] < 0.5:
                     x, y = x.flip(-2), y.flip(-2)
-            x, y = to_input(x, device), y.to(device)
+            x, y = to_network_layout(x, device), y.to(device)
             opt.zero_grad(set_to_none=True)
             with _autocast(device, amp_dtype):
                 logits = model(x)
