@@ -1,5 +1,7 @@
 #include "neighbour_grid.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -98,15 +100,20 @@ void sort_by_cell(const CellGrid& grid, Particles& p, CellIndex& cells,
 void build_pairs(const CellGrid& grid, const Particles& p, const CellIndex& cells, double skin,
                  std::vector<int>& pi, std::vector<int>& pj) {
   const int n = static_cast<int>(p.size());
+  // One pass over contiguous blocks of particles, each into its own buffer, joined in block
+  // order: the list is in particle order whatever thread ran which block, and each distance
+  // is tested once (a count pass and a fill pass tested each twice).
+  const int blocks = std::max(1, std::min(n / 64, 8 * omp_get_max_threads()));
+  std::vector<std::vector<std::pair<int, int>>> found(blocks);
   std::vector<int> count(n + 1, 0);
-  // Two passes (count, then fill at the prefix offsets) keep the result independent of the
-  // number of threads.
-  for (int pass = 0; pass < 2; ++pass) {
 #pragma omp parallel
-    {
-      std::vector<int> ax, ay, az;
-#pragma omp for schedule(dynamic, 64)
-      for (int i = 0; i < n; ++i) {
+  {
+    std::vector<int> ax, ay, az;
+#pragma omp for schedule(dynamic, 1)
+    for (int b = 0; b < blocks; ++b) {
+      std::vector<std::pair<int, int>>& out = found[b];
+      const int lo = static_cast<int>(int64_t(n) * b / blocks), hi = static_cast<int>(int64_t(n) * (b + 1) / blocks);
+      for (int i = lo; i < hi; ++i) {
         const Vec3 xi = p.x.col(i);
         const double ri = p.radius[i];
         const std::array<int, 3> c = grid.coords(xi);
@@ -114,8 +121,7 @@ void build_pairs(const CellGrid& grid, const Particles& p, const CellIndex& cell
         grid.axis_range(0, c[0], static_cast<int>(std::ceil((2 * ri + skin) / h[0])), ax);
         grid.axis_range(1, c[1], static_cast<int>(std::ceil((2 * ri + skin) / h[1])), ay);
         grid.axis_range(2, c[2], static_cast<int>(std::ceil((2 * ri + skin) / h[2])), az);
-        int found = 0;
-        int slot = pass ? count[i] : 0;
+        const size_t first = out.size();
         for (int cz : az)
           for (int cy : ay)
             for (int cx : ax) {
@@ -124,28 +130,28 @@ void build_pairs(const CellGrid& grid, const Particles& p, const CellIndex& cell
                 const double rj = p.radius[j];
                 if (rj > ri || (rj == ri && j <= i)) continue;
                 const double cut = ri + rj + skin;
-                if (grid.separation(xi, p.x.col(j)).squaredNorm() < cut * cut) {
-                  if (pass) {
-                    pi[slot] = i;
-                    pj[slot] = j;
-                    ++slot;
-                  }
-                  ++found;
-                }
+                if (grid.separation(xi, p.x.col(j)).squaredNorm() < cut * cut) out.emplace_back(i, j);
               }
             }
-        if (!pass) count[i + 1] = found;
+        // within one owner the order follows the cell walk; sort by j so it is canonical
+        std::sort(out.begin() + first, out.end());
+        count[i + 1] = static_cast<int>(out.size() - first);
       }
     }
-    if (!pass) {
-      for (int i = 0; i < n; ++i) count[i + 1] += count[i];
-      pi.resize(count[n]);
-      pj.resize(count[n]);
+  }
+  for (int i = 0; i < n; ++i) count[i + 1] += count[i];
+  pi.resize(count[n]);
+  pj.resize(count[n]);
+#pragma omp parallel for schedule(static)
+  for (int b = 0; b < blocks; ++b) {
+    const int lo = static_cast<int>(int64_t(n) * b / blocks);
+    size_t at = static_cast<size_t>(count[lo]);
+    for (const auto& [i, j] : found[b]) {
+      pi[at] = i;
+      pj[at] = j;
+      ++at;
     }
   }
-  // Within one owner the order follows the cell walk; sort by j so it is canonical.
-#pragma omp parallel for schedule(dynamic, 256)
-  for (int i = 0; i < n; ++i) std::sort(pj.begin() + count[i], pj.begin() + count[i + 1]);
 }
 
 namespace {

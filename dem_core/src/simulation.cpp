@@ -451,21 +451,49 @@ void Simulation::bin_walls(bool statics) {
     }
     boxes.push_back({mesh.vertices.rowwise().minCoeff(), mesh.vertices.rowwise().maxCoeff(), first, corners.size()});
   }
-  const size_t n = p_.size();
-  moving_start_.assign(n + 1, 0);
-  moving_items_.clear();
-  for (size_t i = 0; i < n; ++i) {
-    const Vec3 x = p_.x.col(i);
-    const double reach = p_.radius[i] + skin_;
-    for (const Box& b : boxes) {
-      if ((x.array() < b.lo.array() - reach).any() || (x.array() > b.hi.array() + reach).any()) continue;
-      for (size_t t = b.first; t < b.last; ++t) {
-        const auto& c = corners[t];
-        if ((x - closest_point_on_triangle(x, c[0], c[1], c[2]).point).squaredNorm() <= reach * reach)
-          moving_items_.push_back(ids[t]);
+  // Each thread collects the triangles of a contiguous range of particles; the ranges are then
+  // joined in particle order, so the list does not depend on the thread count.
+  const int64_t n = static_cast<int64_t>(p_.size());
+  wall_start_.assign(n + 1, 0);
+  const int nt = threads_;
+  wall_items_by_thread_.resize(nt);
+  for (std::vector<int>& local : wall_items_by_thread_) local.clear();  // a smaller team leaves some unused
+#pragma omp parallel num_threads(nt)
+  {
+    const int t = omp_get_thread_num(), team = omp_get_num_threads();
+    std::vector<int>& local = wall_items_by_thread_[t];
+    const int64_t lo = n * t / team, hi = n * (t + 1) / team;
+    for (int64_t i = lo; i < hi; ++i) {
+      const Vec3 x = p_.x.col(i);
+      const double reach = p_.radius[i] + skin_;
+      const double reach2 = reach * reach;
+      const size_t before = local.size();
+      const int cell = cell_of_[i];
+      for (int e = static_bins_.begin(cell); e < static_bins_.end(cell); ++e) {
+        const int id = static_bins_.item(e);
+        const TriangleRef ref = tri_refs_[id];
+        const Mesh& mesh = meshes_[ref.mesh];
+        const auto& tri = mesh.triangles[ref.tri];
+        const Vec3 a = mesh.vertices.col(tri[0]), b = mesh.vertices.col(tri[1]), c = mesh.vertices.col(tri[2]);
+        if ((x - closest_point_on_triangle(x, a, b, c).point).squaredNorm() <= reach2) local.push_back(id);
       }
+      for (const Box& bx : boxes) {
+        if ((x.array() < bx.lo.array() - reach).any() || (x.array() > bx.hi.array() + reach).any()) continue;
+        for (size_t k = bx.first; k < bx.last; ++k) {
+          const auto& c = corners[k];
+          if ((x - closest_point_on_triangle(x, c[0], c[1], c[2]).point).squaredNorm() <= reach2)
+            local.push_back(ids[k]);
+        }
+      }
+      wall_start_[i + 1] = static_cast<int>(local.size() - before);
     }
-    moving_start_[i + 1] = static_cast<int>(moving_items_.size());
+  }
+  for (int64_t i = 0; i < n; ++i) wall_start_[i + 1] += wall_start_[i];
+  wall_items_.resize(static_cast<size_t>(wall_start_[n]));
+  size_t at = 0;
+  for (int t = 0; t < nt; ++t) {
+    std::copy(wall_items_by_thread_[t].begin(), wall_items_by_thread_[t].end(), wall_items_.begin() + at);
+    at += wall_items_by_thread_[t].size();
   }
 }
 
@@ -728,9 +756,7 @@ void Simulation::wall_contacts(int i, Vec3& force, Vec3& torque, Vec3& roll,
     w.normal = (x - cp.point) / w.dist;
     w.corner[0] = t[0]; w.corner[1] = t[1]; w.corner[2] = t[2];
   };
-  const int cell = cell_of_[i];
-  for (int e = static_bins_.begin(cell); e < static_bins_.end(cell); ++e) consider(static_bins_.item(e));
-  for (int e = moving_start_[i]; e < moving_start_[i + 1]; ++e) consider(moving_items_[e]);
+  for (int e = wall_start_[i]; e < wall_start_[i + 1]; ++e) consider(wall_items_[e]);
   const uint32_t near = near_planes_[i];
   for (size_t k = 0; near != 0u && k < planes_.size(); ++k) {
     if (k < 32 && !(near & (1u << k))) continue;

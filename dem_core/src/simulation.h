@@ -145,8 +145,12 @@ class Simulation {
   std::vector<int> chunk_lo_, chunk_hi_;   // ... and touches particles [chunk_lo_[c], chunk_hi_[c])
   std::vector<int64_t> chunk_offset_;      // ... whose sums start at pair_sums_[chunk_offset_[c]]
   std::vector<TriangleRef> tri_refs_;      // global triangle id -> (mesh, tri)
-  CellIndex static_bins_;                  // static triangles by cell
-  std::vector<int> moving_start_, moving_items_;  // moving triangles by particle (CSR)
+  CellIndex static_bins_;                  // static triangles by cell (rebuilt when they change)
+  // Triangles within reach (r + skin) of each particle at the last build, static and moving
+  // (CSR; a particle moves at most skin / 2 before the next build): the force pass tests only
+  // these, not its cell's bin, so particles a layer above a floor test nothing.
+  std::vector<int> wall_start_, wall_items_;
+  std::vector<std::vector<int>> wall_items_by_thread_;
   std::vector<int> planes_;
   std::vector<uint32_t> near_planes_;      // per particle: bit k set if plane k may touch it
   std::vector<Vec3Array> mesh_at_build_;
