@@ -508,26 +508,29 @@ void Simulation::update_walls() {
 bool Simulation::scan_after_drift() {
   const int64_t n = static_cast<int64_t>(p_.size());
   double max_d2 = 0.0;
-  int64_t bad = -1;
-  bool any_sink = false;
+  int flagged = 0;  // some particle is in a sink, lost or blown up: found again below
   const double vmax2 = max_speed_ * max_speed_;
-#pragma omp parallel for schedule(static) reduction(max : max_d2)
+  // The common case (nothing flagged) is one branch-free pass; the rare one a serial second.
+#pragma omp parallel for schedule(static) reduction(max : max_d2) reduction(| : flagged)
   for (int64_t i = 0; i < n; ++i) {
     const Vec3 x = p_.x.col(i);
     const Vec3 v = p_.v.col(i);
     bool ok = finite3(x) && finite3(v) && v.squaredNorm() <= vmax2;
-    for (int k = 0; k < 3 && ok; ++k)
-      if (!periodic_[k] && (x[k] < lo_[k] || x[k] > hi_[k])) ok = false;
-    if (!ok) {
-#pragma omp critical
-      if (bad < 0 || p_.id[i] < p_.id[bad]) bad = i;
-    }
-    for (const Sink& s : sinks_)
-      if (s.contains(x)) {
-#pragma omp atomic write
-        any_sink = true;
-      }
+    for (int k = 0; k < 3; ++k) ok &= periodic_[k] || (x[k] >= lo_[k] && x[k] <= hi_[k]);
+    bool in_sink = false;
+    for (const Sink& s : sinks_) in_sink |= s.contains(x);
+    flagged |= static_cast<int>(!ok || in_sink);
     max_d2 = std::max(max_d2, (x - p_.x_at_build.col(i)).squaredNorm());
+  }
+  int64_t bad = -1;
+  bool any_sink = false;
+  for (int64_t i = 0; flagged && i < n; ++i) {
+    const Vec3 x = p_.x.col(i);
+    const Vec3 v = p_.v.col(i);
+    bool ok = finite3(x) && finite3(v) && v.squaredNorm() <= vmax2;
+    for (int k = 0; k < 3; ++k) ok &= periodic_[k] || (x[k] >= lo_[k] && x[k] <= hi_[k]);
+    if (!ok && (bad < 0 || p_.id[i] < p_.id[bad])) bad = i;
+    for (const Sink& s : sinks_) any_sink |= s.contains(x);
   }
   if (any_sink) {
     std::vector<char> gone(n, 0);
