@@ -74,3 +74,18 @@ def test_record_is_reproducible_and_mass_balances(small_request, tmp_path_factor
     pending = r1.extra["sink_check"]["chute_pending"]["1"]
     assert r1.outlet_mass[0] == pytest.approx(chute.get("1", 0.0) + pending, rel=1e-9, abs=1e-12)
     assert len(r1.frames) == 2 and r1.frames[0].material == small_request.material.name
+
+
+def test_fill_without_small_spheres_settles_in_the_slice():
+    """A PSD with no 5 mm spheres (a random evaluation scenario, 98/2/0 %) once asked the core
+    for the default skin of half the smallest radius present (7.5 mm), too thick for the 13 cm
+    slice with 3 cm spheres; the settle skin is capped like the measurement's."""
+    from afrlift.elevator.fill import settle_fill, settle_skin
+    from afrlift.elevator.scene import time_step
+    sc, mat = SceneConfig(), MaterialConfig()
+    coarse = PSD(fractions=(0.98, 0.02, 0.0))
+    skin = settle_skin(sc, coarse)
+    assert 2.0 * (2.0 * 0.03 + skin) <= sc.width
+    assert settle_skin(sc, PSD()) == 0.5 * 0.005  # the core's default wherever it fits
+    fill = settle_fill(sc, mat, coarse, 0.2, seed=0, dt=time_step(mat, coarse, 0.2), max_time=0.3)
+    assert len(fill.radius) > 0 and set(np.round(fill.radius, 4)) <= {0.03, 0.015}

@@ -74,6 +74,17 @@ def fill_key(scene: SceneConfig, material: MaterialConfig, psd: PSD, mass: float
     return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:24]
 
 
+def settle_skin(scene: SceneConfig, psd: PSD) -> float:
+    """Neighbour skin [m] of the settling run: the core's default, half the smallest radius
+    present, capped so that a periodic slice stays twice the contact reach 2 (2 r_max + skin)
+    wide (a PSD without the small spheres would otherwise ask for too thick a skin)."""
+    present = [r for r, f in zip(psd.radii, psd.fractions) if f > 0.0]
+    skin = 0.5 * min(present)
+    if scene.slice:
+        skin = min(skin, 0.5 * scene.width - 2.0 * max(present) - 1e-4)
+    return max(skin, 1e-6)
+
+
 def settle_fill(scene: SceneConfig, material: MaterialConfig, psd: PSD, mass: float, seed: int,
                 dt: float, threads: int = 1, wall: WallConfig = WallConfig(),
                 max_time: float = 1.5, rest_speed: float = 0.02) -> SettledFill:
@@ -94,7 +105,8 @@ def settle_fill(scene: SceneConfig, material: MaterialConfig, psd: PSD, mass: fl
     lo = (-p - 0.6, 0.0 if scene.slice else -0.02, -d / 2 - 0.3)
     hi = (0.6, width if scene.slice else width + 0.02, d / 2 + box_h + 0.1)
     with Simulation(dt=dt, gravity=(0, 0, -9.81), domain=(lo, hi),
-                    periodic=(False, scene.slice, False), threads=threads) as sim:
+                    periodic=(False, scene.slice, False), threads=threads,
+                    skin=settle_skin(scene, psd)) as sim:
         pt, wt = add_materials(sim, material, wall)
         if scene.air_density > 0:
             sim.set_air(density=scene.air_density, viscosity=scene.air_viscosity,
