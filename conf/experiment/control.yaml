@@ -10,8 +10,10 @@ defaults:
 rl:
   contexts:
     materials: [wood, paper]
-    # coarse, middle-heavy and fine; Table 4 (wood 21/17/62, paper 43/5/52) is >= 0.11 away
-    psds: [[0.6, 0.2, 0.2], [0.2, 0.6, 0.2], [0.1, 0.2, 0.7]]
+    # coarse, middle-heavy and fine, then two more by farthest-point sampling of the 5 % grid
+    # among the PSDs >= 0.1 from every evaluation PSD (so the 20 random scenarios stay the
+    # same draws); Table 4 (wood 21/17/62, paper 43/5/52) is >= 0.11 from all five
+    psds: [[0.6, 0.2, 0.2], [0.2, 0.6, 0.2], [0.1, 0.2, 0.7], [0.5, 0.5, 0.0], [0.0, 0.45, 0.55]]
     min_distance: 0.1
   # every training state is in the store after the fill, so episodes cost no simulation:
   # train as long as the seed study found reliable (docs/control.md: 2 x 1000 episodes, 28/30)

@@ -20,7 +20,7 @@ def plan_of(overrides, tmp_path=None):
     return build_plan(OmegaConf.to_container(cfg, resolve=True), ROOT)
 
 
-@pytest.mark.parametrize("experiment", ["wood", "paper", "sweep", "reward_sweep"])
+@pytest.mark.parametrize("experiment", ["wood", "paper", "sweep", "reward_sweep", "control"])
 @pytest.mark.parametrize("scale", ["laptop", "full"])
 def test_every_experiment_composes_and_builds_at_both_scales(experiment, scale, tmp_path):
     plan = plan_of([f"+experiment={experiment}", f"scale={scale}"], tmp_path)
@@ -38,6 +38,17 @@ def test_laptop_is_the_default_scale_with_one_context_on_the_005_grid(tmp_path):
     # physics untouched by the scale: the article's radii and the material file
     assert plan.psd.radii == (0.03, 0.015, 0.005)
     assert plan.materials["wood"].density == 600.0
+
+
+def test_control_experiment_holds_table4_and_its_random_scenarios_out_of_training(tmp_path):
+    from afrlift.control.context import psd_distance
+    plan = plan_of(["+experiment=control"], tmp_path)
+    training = [c.psd for c in plan.training_contexts]
+    assert {c.material for c in plan.training_contexts} == {"wood", "paper"} and len(training) == 10
+    names = [s.name for s in plan.scenarios]
+    assert names[:2] == ["table4_wood", "table4_paper"] and len(names) == 22
+    for s in plan.scenarios:
+        assert min(psd_distance(s.context.psd, p) for p in training) >= 0.1, s
 
 
 def test_full_scale_has_the_articles_sizes(tmp_path):
