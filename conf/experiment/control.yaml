@@ -1,5 +1,5 @@
 # @package _global_
-# The controller's evaluation (issue 5): the agent trains on three PSDs of each material, none
+# The controller's evaluation (issue 5): the agent trains on five PSDs of each material, none
 # of them Table 4's, and is played greedily on both Table 4 cases and 20 seeded random
 # scenarios whose PSDs are at least rl.contexts.min_distance from every training PSD; each
 # scenario gets its brute-force sweep (0.25 m/s) and a golden-section search beside it.

@@ -98,13 +98,14 @@ void sort_by_cell(const CellGrid& grid, Particles& p, CellIndex& cells,
 }
 
 void build_pairs(const CellGrid& grid, const Particles& p, const CellIndex& cells, double skin,
-                 std::vector<int>& pi, std::vector<int>& pj) {
+                 PairBlocks& found, std::vector<int>& pi, std::vector<int>& pj) {
   const int n = static_cast<int>(p.size());
   // One pass over contiguous blocks of particles, each into its own buffer, joined in block
   // order: the list is in particle order whatever thread ran which block, and each distance
   // is tested once (a count pass and a fill pass tested each twice).
   const int blocks = std::max(1, std::min(n / 64, 8 * omp_get_max_threads()));
-  std::vector<std::vector<std::pair<int, int>>> found(blocks);
+  if (static_cast<int>(found.size()) < blocks) found.resize(blocks);
+  for (auto& f : found) f.clear();
   std::vector<int> count(n + 1, 0);
 #pragma omp parallel
   {

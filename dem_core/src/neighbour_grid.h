@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "particles.h"
@@ -75,9 +76,13 @@ class CellIndex {
 void sort_by_cell(const CellGrid& grid, Particles& p, CellIndex& cells,
                   std::vector<int>& cell_of, std::vector<int>& order);
 
+// Per-block pair buffers of build_pairs, kept by the caller so that their memory is reused
+// from one build to the next.
+using PairBlocks = std::vector<std::vector<std::pair<int, int>>>;
+
 // Candidate pairs (i owns j) closer than r_i + r_j + skin, ordered by i then j.
 void build_pairs(const CellGrid& grid, const Particles& p, const CellIndex& cells, double skin,
-                 std::vector<int>& pi, std::vector<int>& pj);
+                 PairBlocks& blocks, std::vector<int>& pi, std::vector<int>& pj);
 
 // Bins triangles (global ids) into the cells whose centre lies within `inflate` + half a cell
 // diagonal of the triangle. With `occupied`, only cells holding particles are kept.

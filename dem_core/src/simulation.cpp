@@ -336,7 +336,7 @@ void Simulation::rebuild() {
   wall_slots_.swap(slots);
   wall_in_use_.swap(in_use);
 
-  build_pairs(grid_, p_, cells_, skin_, pair_i_, pair_j_);
+  build_pairs(grid_, p_, cells_, skin_, pair_blocks_, pair_i_, pair_j_);
   carry_pair_history(sorted_keys, sorted_hist);
   const size_t np = pair_i_.size();
   pair_touch_.assign(np, 1);  // so the first force pass clears the history of any pair apart
@@ -510,13 +510,17 @@ bool Simulation::scan_after_drift() {
   double max_d2 = 0.0;
   int flagged = 0;  // some particle is in a sink, lost or blown up: found again below
   const double vmax2 = max_speed_ * max_speed_;
+  // finite, not too fast, and inside the domain along every axis that is not periodic
+  auto healthy = [&](const Vec3& x, const Vec3& v) {
+    bool ok = finite3(x) && finite3(v) && v.squaredNorm() <= vmax2;
+    for (int k = 0; k < 3; ++k) ok &= periodic_[k] || (x[k] >= lo_[k] && x[k] <= hi_[k]);
+    return ok;
+  };
   // The common case (nothing flagged) is one branch-free pass; the rare one a serial second.
 #pragma omp parallel for schedule(static) reduction(max : max_d2) reduction(| : flagged)
   for (int64_t i = 0; i < n; ++i) {
     const Vec3 x = p_.x.col(i);
-    const Vec3 v = p_.v.col(i);
-    bool ok = finite3(x) && finite3(v) && v.squaredNorm() <= vmax2;
-    for (int k = 0; k < 3; ++k) ok &= periodic_[k] || (x[k] >= lo_[k] && x[k] <= hi_[k]);
+    const bool ok = healthy(x, p_.v.col(i));
     bool in_sink = false;
     for (const Sink& s : sinks_) in_sink |= s.contains(x);
     flagged |= static_cast<int>(!ok || in_sink);
@@ -526,10 +530,7 @@ bool Simulation::scan_after_drift() {
   bool any_sink = false;
   for (int64_t i = 0; flagged && i < n; ++i) {
     const Vec3 x = p_.x.col(i);
-    const Vec3 v = p_.v.col(i);
-    bool ok = finite3(x) && finite3(v) && v.squaredNorm() <= vmax2;
-    for (int k = 0; k < 3; ++k) ok &= periodic_[k] || (x[k] >= lo_[k] && x[k] <= hi_[k]);
-    if (!ok && (bad < 0 || p_.id[i] < p_.id[bad])) bad = i;
+    if (!healthy(x, p_.v.col(i)) && (bad < 0 || p_.id[i] < p_.id[bad])) bad = i;
     for (const Sink& s : sinks_) any_sink |= s.contains(x);
   }
   if (any_sink) {

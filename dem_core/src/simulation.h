@@ -127,6 +127,7 @@ class Simulation {
   CellIndex cells_;
   std::vector<int> cell_of_;
   std::vector<int> pair_i_, pair_j_;
+  PairBlocks pair_blocks_;                 // build_pairs' buffers, reused between builds
   std::vector<ContactHistory> pair_hist_;
   std::vector<uint8_t> pair_touch_;         // per pair: touching at the last force pass
   // Pair contacts are summed per particle straight from the pair loop (Newton's third law, as

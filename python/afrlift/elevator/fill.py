@@ -79,10 +79,7 @@ def settle_skin(scene: SceneConfig, psd: PSD) -> float:
     present, capped so that a periodic slice stays twice the contact reach 2 (2 r_max + skin)
     wide (a PSD without the small spheres would otherwise ask for too thick a skin)."""
     present = [r for r, f in zip(psd.radii, psd.fractions) if f > 0.0]
-    skin = 0.5 * min(present)
-    if scene.slice:
-        skin = min(skin, 0.5 * scene.width - 2.0 * max(present) - 1e-4)
-    return max(skin, 1e-6)
+    return max(min(0.5 * min(present), scene.max_skin(max(present))), 1e-6)
 
 
 def settle_fill(scene: SceneConfig, material: MaterialConfig, psd: PSD, mass: float, seed: int,

@@ -50,9 +50,7 @@ def waiting_time(scene: SceneConfig, v_from: float, v_to: float) -> float:
 def neighbour_skin(scene: SceneConfig, psd, run) -> float:
     """Neighbour-list skin [m]: ``run.skin_fraction`` of the smallest radius, capped so the
     periodic slice stays twice the largest contact reach (the core's condition)."""
-    skin = run.skin_fraction * min(psd.radii)
-    if scene.slice:
-        skin = min(skin, 0.5 * scene.width - 2.0 * max(psd.radii) - 1e-4)
+    skin = min(run.skin_fraction * min(psd.radii), scene.max_skin(max(psd.radii)))
     return max(skin, 0.1 * min(psd.radii))
 
 

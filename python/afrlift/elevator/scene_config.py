@@ -133,6 +133,12 @@ class SceneConfig:
         """Simulated width across y [m]."""
         return self.slice_width if self.slice else self.bucket_width
 
+    def max_skin(self, r_max: float) -> float:
+        """Thickest neighbour skin [m] the DEM core accepts with spheres up to ``r_max``: a
+        periodic slice must stay twice the largest contact reach 2 (2 r_max + skin) wide
+        (less 0.1 mm of margin); unbounded without a slice."""
+        return 0.5 * self.width - 2.0 * r_max - 1e-4 if self.slice else math.inf
+
     @property
     def straight_length(self) -> float:
         """Length of the straight legs of the simulated belt loop [m]: ``lower_loop`` (head mode)
