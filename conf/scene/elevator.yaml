@@ -7,14 +7,16 @@ pulley_radius: 0.25
 bucket_projection: 0.14
 bucket_depth: 0.16
 bucket_bottom: 0.06
-front_lip_angle: 55.0
+front_lip_angle: 40.0  # 55 pinned a part-filled bucket's content until the down-leg above 1.25 m/s
+                      # (docs/elevator.md, fifth session); 40 lets it slide out over the lip
 pitch: 0.3
 belt_plate: 0.075
 acceleration: 1.0
 casing_clearance: 0.05
 lip_clearance: 0.02
 lip_height: -0.3
-chute_width: 0.35
+chute_width: 0.15     # hood front wall 0.15 m past the lip: a fast, bouncy throw rebounds back over
+                      # the lip (wood's loss above 1.4 m/s), a dead one (paper) drops into the chute
 hood_clearance: 0.08
 fallback_level: -0.45
 chute_sink_drop: 0.1

@@ -7,14 +7,14 @@ pulley_radius: 0.25
 bucket_projection: 0.14
 bucket_depth: 0.16
 bucket_bottom: 0.06
-front_lip_angle: 55.0
+front_lip_angle: 40.0
 pitch: 0.3
 belt_plate: 0.075
 acceleration: 1.0
 casing_clearance: 0.05
 lip_clearance: 0.02
 lip_height: -0.3
-chute_width: 0.35
+chute_width: 0.15
 hood_clearance: 0.08
 fallback_level: -0.45
 chute_sink_drop: 0.1

@@ -37,7 +37,7 @@ class SceneConfig:
     """Length of the bucket's back plate along the belt, D [m]."""
     bucket_bottom: float = 0.06
     """How far the bucket's bottom plate stands out from the belt [m] (< projection)."""
-    front_lip_angle: float = 55.0
+    front_lip_angle: float = 40.0
     """Angle of the front plate above the horizontal on the up-leg [deg]; the lip must stay
     below the top of the back plate."""
     pitch: float = 0.30
@@ -52,7 +52,7 @@ class SceneConfig:
     """Gap between the down-leg bucket lips and the chute lip [m] (x_lip = R_p + P + gap)."""
     lip_height: float = -0.30
     """Height of the chute lip relative to the pulley centre [m]."""
-    chute_width: float = 0.35
+    chute_width: float = 0.15
     """Horizontal opening of the chute from the lip to the hood's front wall [m]."""
     hood_clearance: float = 0.08
     """Gap between the bucket lip circle and the hood roof [m]."""
