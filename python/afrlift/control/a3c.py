@@ -259,7 +259,10 @@ class A3CTrainer:
                     "env_factory": repr(self.env_factory)})
         ctx = mp.get_context(cfg.start_method)
         lock = ctx.Lock()
-        log_q = ctx.Queue()
+        # One log queue per worker process: a process that dies while its queue's feeder thread
+        # holds the queue's write lock leaves that lock held for good, and on a shared queue every
+        # other worker would then block on its next put (and at exit) for ever.
+        queues: dict[int, object] = {}
         counter = torch.tensor(done, dtype=torch.int64).share_memory_()
         steps_log = CsvLog(self.run_dir / "steps.csv", STEP_COLUMNS)
         ep_log = CsvLog(self.run_dir / "episodes.csv", EPISODE_COLUMNS)
@@ -274,39 +277,56 @@ class A3CTrainer:
             remaining = cfg.episodes_per_process - int(counter[rank])
             if remaining <= 0:
                 return
+            queues[rank] = ctx.Queue()
             p = ctx.Process(target=_worker, name=f"a3c-worker-{rank}",
                             args=(rank, restarts[rank], remaining, int(counter[rank]), cfg,
-                                  self.env_factory, self.model, self.optimizer, lock, log_q,
-                                  counter))
+                                  self.env_factory, self.model, self.optimizer, lock,
+                                  queues[rank], counter))
             p.start()
             procs[rank] = p
+
+        def retire(rank: int) -> None:
+            # the worker has exited and its rows are drained: its queue goes with it
+            q = queues.pop(rank, None)
+            if q is not None:
+                q.close()
 
         def event(kind: str, **kw) -> None:
             events.write(json.dumps({"event": kind, "time": time.time(), **kw}) + "\n")
             events.flush()
 
         def drain(timeout: float) -> int:
-            nonlocal global_steps, global_episodes
-            got = 0
+            # every row waiting in the workers' queues; waits up to ``timeout`` for the first
+            deadline = time.perf_counter() + timeout
             while True:
-                try:
-                    row = log_q.get(timeout=timeout if got == 0 else 0.0)
-                except queue_mod.Empty:
+                got = 0
+                for q in list(queues.values()):
+                    while True:
+                        try:
+                            row = q.get_nowait()
+                        except queue_mod.Empty:
+                            break
+                        got += 1
+                        handle(row)
+                if got or time.perf_counter() >= deadline:
                     return got
-                got += 1
-                kind = row.pop("kind")
-                if kind == "step":
-                    global_steps += 1
-                    row["global_step"] = global_steps
-                    steps_log.write(row)
-                elif kind == "episode":
-                    global_episodes += 1
-                    states.update(row.pop("states", []))
-                    row["global_episode"] = global_episodes
-                    ep_log.write(row)
-                    since_ck[0] += 1
-                elif kind == "error":
-                    errors[row["rank"]] = row["traceback"]
+                time.sleep(0.005)
+
+        def handle(row: dict) -> None:
+            nonlocal global_steps, global_episodes
+            kind = row.pop("kind")
+            if kind == "step":
+                global_steps += 1
+                row["global_step"] = global_steps
+                steps_log.write(row)
+            elif kind == "episode":
+                global_episodes += 1
+                states.update(row.pop("states", []))
+                row["global_episode"] = global_episodes
+                ep_log.write(row)
+                since_ck[0] += 1
+            elif kind == "error":
+                errors[row["rank"]] = row["traceback"]
 
         since_ck = [0]
         event("start", run_name=run_name, episodes_done=done)
@@ -318,8 +338,9 @@ class A3CTrainer:
                 for rank, p in list(procs.items()):
                     if p.is_alive():
                         continue
-                    drain(0.0)
                     p.join()
+                    drain(0.0)
+                    retire(rank)
                     del procs[rank]
                     if p.exitcode == 0 and int(counter[rank]) >= cfg.episodes_per_process:
                         continue
@@ -350,6 +371,8 @@ class A3CTrainer:
             for p in procs.values():
                 p.terminate()
                 p.join()
+            for q in queues.values():
+                q.close()
             steps_log.close()
             ep_log.close()
         self._checkpoint(counter, global_steps, global_episodes, states,
