@@ -10,7 +10,7 @@ CPU time are both printed: on a loaded machine the wall time also counts the tim
 held the core.
 
     python tools/bench_vision_inference.py --checkpoint outputs/vision/unet-laptop/best.pt --threads 1
-    python tools/bench_vision_inference.py --width 8 --resolution 256x160     # untrained net
+    python tools/bench_vision_inference.py --width 8 --resolution 160x304     # untrained net, laptop size
     python tools/bench_vision_inference.py --checkpoint ... --no-fuse --amp off  # as before folding
 """
 from __future__ import annotations
@@ -48,7 +48,7 @@ def main(argv=None) -> int:
     ap.add_argument("--model", choices=("unet", "transunet"), default="unet", help="without --checkpoint")
     ap.add_argument("--width", type=int, default=8, help="UNet width without --checkpoint")
     ap.add_argument("--widths", help="UNet channels per level without --checkpoint, e.g. 8,16,32,64")
-    ap.add_argument("--resolution", help="W x H of the frames (default: the checkpoint's, else 256x160)")
+    ap.add_argument("--resolution", help="W x H of the frames (default: the checkpoint's, else the laptop scale's 160x304)")
     ap.add_argument("--amp", choices=("auto", "off", "bf16"), default="auto",
                     help="Segmenter autocast (auto: as the checkpoint was trained; off without one)")
     ap.add_argument("--no-fuse", action="store_true", help="do not fold batch norm into the convolutions")
@@ -67,7 +67,7 @@ def main(argv=None) -> int:
             state = torch.load(args.checkpoint, map_location="cpu", weights_only=True)
             if "image_size" in state:
                 res = f"{state['image_size'][1]}x{state['image_size'][0]}"
-    W, H = (int(v) for v in (res or "256x160").lower().split("x"))
+    W, H = (int(v) for v in (res or "160x304").lower().split("x"))
     if not args.checkpoint:
         opts["amp"] = "off" if args.amp == "auto" else args.amp
         torch.manual_seed(0)

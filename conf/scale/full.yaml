@@ -1,9 +1,11 @@
 # @package _global_
-# Full scale: the article's sizes. Table 1 (496 x 320, 3380 + 820 images, UNET width 64,
+# Full scale: the article's sizes. Table 1 (3380 + 820 images, UNET width 64,
 # 30 epochs), Table 2 (10 processes x 22 episodes x 25 steps), 5 buckets over the full bucket
 # width with front and back walls, PSDs drawn on a 1 % grid (Table 4's held out), 20 random
 # evaluation scenarios with full sweeps. Needs a GPU for the segmenter and many cores (or a
-# cluster: hydra/launcher=slurm) for the DEM.
+# cluster: hydra/launcher=slurm) for the DEM. Images: the article's pixel count (496 x 320 =
+# 158 720 px) with square pixels over our window, which is taller than wide (0.51 x 0.97 m):
+# 288 x 544 px = 156 672 px, 565 px/m.
 defaults:
   - override /scene: elevator_full_width
 fill:
@@ -11,7 +13,7 @@ fill:
   train_grid: true
   sampled_contexts: 24     # Dirichlet contexts filled over the grid: the dataset's records
 vision:
-  data: {width: 496, height: 320, train_images: 3380, test_images: 820, shifted_images: 820,
+  data: {width: 288, height: 544, train_images: 3380, test_images: 820, shifted_images: 820,
          sprites_per_material: 500, shifted_sprites: 170}
   model_width: 64
   train: {epochs: 30, num_threads: 16, time_limit_s: 0.0}

@@ -2,8 +2,8 @@
 # Laptop scale: +experiment=wood end to end on two CPU cores. Keeps the article's radii,
 # materials, geometry and physics; shrinks only counts: a periodic 13 cm slice, one bucket
 # per record, one training context (so the fill is one sweep of the 0.05 m/s grid: 31 records),
-# 320 x 208 images (the 5 mm particles 2 px in radius; at 160 x 96 they were 1 px and the dice
-# stalled near 0.9), a width-8 UNET trained for 5 minutes of two cores on crops (docs/vision.md),
+# 160 x 304 images (square pixels over the 0.51 x 0.97 m window, 314 px/m: the 5 mm particles are
+# 1.6 px in radius; at 1 px the dice stalled near 0.9), a width-8 UNET trained for 5 minutes of two cores on crops (docs/vision.md),
 # 2 A3C workers.
 scene:
   slice: true
@@ -11,9 +11,13 @@ scene:
 fill:
   workers: 2
 vision:
-  data: {width: 320, height: 208, train_images: 800, test_images: 200, shifted_images: 150,
+  data: {width: 160, height: 304, train_images: 800, test_images: 200, shifted_images: 150,
          sprites_per_material: 150, shifted_sprites: 60}
   model_width: 8
+  # UNET channels per level: 8 at full resolution, thin deep levels. On one AVX2 core it runs
+  # 27 ms a frame at 160 x 304 against 42 ms for the doubling 8-16-32-64, at the same test dice
+  # (docs/vision.md, sixth session); oneDNN's kernels want multiples of 8 channels.
+  unet_widths: [8, 8, 16, 32]
   # median_ksize 0: a 3 px median at this resolution erases the 2 px particles it should keep;
   # the 300 s budget counts CPU seconds per thread, so a busy machine trains as long, not less.
   # The learning rate stays the model group's (the article's: UNET 1e-3, TransUNET 1e-4).

@@ -1,7 +1,7 @@
 # UNET segmentation (article Table 1). Sizes (resolution, images, width, epochs) come from scale.
 data:
-  width: 160
-  height: 96
+  width: 160           # square pixels over the scene's window (0.51 x 0.97 m): 314 px/m
+  height: 304
   train_images: 480
   test_images: 120
   shifted_images: 120

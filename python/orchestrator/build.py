@@ -77,10 +77,11 @@ class Plan:
         return [c.psd for c in self.training_contexts]
 
 
-def model_kwargs_for(model: str, width: int) -> dict:
-    """Keyword arguments of the vision model at ``vision.model_width``."""
+def model_kwargs_for(model: str, width: int, unet_widths: list[int] | None = None) -> dict:
+    """Keyword arguments of the vision model at ``vision.model_width`` (a UNET takes
+    ``vision.unet_widths`` instead when that is set)."""
     if model == "unet":
-        return {"width": width}
+        return {"widths": list(unet_widths)} if unet_widths else {"width": width}
     if model == "transunet":
         if width >= 64:
             return {}
@@ -113,7 +114,12 @@ def build_plan(c: dict, base_dir: str | pathlib.Path = ".") -> Plan:
     w = c["vision"].get("model_width")
     if w is not None:
         _check(isinstance(w, int) and 1 <= w <= 1024, "vision.model_width", w, "integer in [1, 1024]")
-        tr["model_kwargs"] = model_kwargs_for(tr["model"], w)
+        uw = c["vision"].get("unet_widths")
+        if uw is not None:
+            _check(isinstance(uw, list) and 1 <= len(uw) <= 8 and all(isinstance(k, int) and 1 <= k <= 1024
+                                                                       for k in uw),
+                   "vision.unet_widths", uw, "a list of 1 to 8 channel counts in [1, 1024]")
+        tr["model_kwargs"] = model_kwargs_for(tr["model"], w, uw)
     crop = c["vision"].get("crop_size")
     if crop is not None and tr["model"] == "unet":
         tr["crop_size"] = list(crop)
@@ -135,6 +141,12 @@ def build_plan(c: dict, base_dir: str | pathlib.Path = ".") -> Plan:
         _check(isinstance(d[k], int) and 8 <= d[k] <= 8192, f"vision.data.{k}", d[k], "integer in [8, 8192]")
         _check(d[k] % 16 == 0, f"vision.data.{k}", d[k],
                "a multiple of 16 (the networks halve the image four times; article: 496 x 320)")
+    # An orthographic camera has square pixels: the image must have the window's aspect.
+    wx, wz = scene.window[1] - scene.window[0], scene.window[3] - scene.window[2]
+    aspect = (d["width"] / wx) / (d["height"] / wz)
+    _check(abs(aspect - 1.0) <= 0.05, "vision.data.width/height", (d["width"], d["height"]),
+           f"an image with the aspect of scene.window ({wx:.3f} x {wz:.3f} m) within 5 %, i.e. "
+           f"square pixels; this one has {d['width'] / wx:.0f} x {d['height'] / wz:.0f} px/m")
     for k in ("train_images", "test_images", "shifted_images"):
         _check(isinstance(d[k], int) and 1 <= d[k] <= 10**6, f"vision.data.{k}", d[k], "integer in [1, 1e6]")
     _check(0.0 < d["test_record_fraction"] < 1.0, "vision.data.test_record_fraction",

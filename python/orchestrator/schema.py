@@ -91,8 +91,8 @@ class DataSchema:
     """Synthetic segmentation data rendered from the outcome store's window frames (Alg. 2)."""
 
     width: int = 160
-    """Image width [px] (article: 496)."""
-    height: int = 96
+    """Image width [px] (article: 496; ours: square pixels over the scene's window)."""
+    height: int = 304
     """Image height [px] (article: 320)."""
     train_images: int = 480
     """Training images (article Table 1: 3380); frames are cycled with new draws of sprites and
@@ -127,6 +127,10 @@ class VisionSchema:
     """Network width set by the scale (None: ``train.model_kwargs`` as given). UNET: its
     ``width`` (article: 64). TransUNET: 64 or more = the article's size (``model_kwargs`` {}),
     less = CNN widths (w, 2w, 4w) with an 8w embedding."""
+    unet_widths: Optional[List[int]] = None
+    """UNET channels per level set by the scale (None: ``model_width`` doubling per level, the
+    article's shape). The laptop's [8, 8, 16, 32] keeps the full-resolution level at 8 channels
+    and thins the deep ones, for <= 30 ms a frame on one core (docs/vision.md)."""
     crop_size: Optional[List[int]] = None
     """Training crops [height, width] set by the scale, for the models that can train on crops
     (UNET: ``train.crop_size``); TransUNET's positional encoding fixes its input size, so it

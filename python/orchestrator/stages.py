@@ -449,8 +449,8 @@ def stage_evaluate(rc: RunContext) -> dict:
         grid = rc.baseline_grid(tr.scenario.context)
         sweeps.append(brute_force_sweep(ev, tr.scenario.context, grid))
         searches.append(golden_section_search(ev, tr.scenario.context, grid))
-    step = min(abs(a) for a in p.env.actions if a != 0)
-    rows = comparison_rows(traces, sweeps, searches, agent_step=step)
+    steps = [abs(a) for a in p.env.actions if a != 0]
+    rows = comparison_rows(traces, sweeps, searches, agent_step=max(steps), smallest_step=min(steps))
     ev_dir = rc.out / "evaluation"
     ev_dir.mkdir(exist_ok=True)
     _json(ev_dir / "traces.json", [t.to_dict() for t in traces])
@@ -476,6 +476,7 @@ def stage_evaluate(rc: RunContext) -> dict:
     n = len(rows)
     metrics = {"success_rate": float(np.mean([r["agent_success"] for r in rows])) if n else float("nan"),
                "within_one_step": float(np.mean([r["within_one_step"] for r in rows])) if n else float("nan"),
+               "within_smallest_step": float(np.mean([r["within_smallest_step"] for r in rows])) if n else float("nan"),
                "mean_outlet_share": float(np.mean([r["agent_outlet_share"] for r in rows])) if n else float("nan"),
                "sweep_success_rate": float(np.mean([bool(np.any(s.success)) for s in sweeps])) if n else float("nan"),
                "search_success_rate": float(np.mean([s.success for s in searches])) if n else float("nan"),

@@ -68,7 +68,9 @@ def test_greedy_trace_and_comparison_with_the_sweep(tmp_path):
     sw = brute_force_sweep(ev, WOOD, GRID)
     row = comparison_rows([tr], [sw], [golden_section_search(ev, WOOD, GRID)])[0]
     assert row["final_speed"] == pytest.approx(1.15) and row["sweep_optimum_speed"] == pytest.approx(0.85)
-    assert row["within_one_step"] is False and row["agent_simulations"] == 3
+    assert row["within_one_step"] is False and row["agent_simulations"] == 3   # 0.30 > 0.25
+    wide = comparison_rows([tr], [sw], agent_step=0.3, smallest_step=0.1)[0]
+    assert wide["within_one_step"] is True and wide["within_smallest_step"] is False
     # plots and Table 4 files
     paths = [fig23_trace(tr, tmp_path / "fig23.png")]
     paths += write_table(table4_rows([tr]), tmp_path / "t4.csv", tmp_path / "t4.html", caption="Table 4")

@@ -63,6 +63,17 @@ def test_scene_rejects_bad_geometry():
         SceneConfig.from_dict({"pully_radius": 0.3})
 
 
+def test_window_must_lie_on_the_heads_front_wall():
+    sc = SceneConfig()
+    x_front = sc.lip_radius + sc.lip_clearance + sc.chute_width      # hand: 0.39 + 0.02 + 0.15
+    assert x_front == pytest.approx(0.56) and sc.window[1] <= x_front
+    with pytest.raises(ValueError, match=r"window.*hood's front wall \(0\.560 m"):
+        SceneConfig(window=(0.05, 0.80, -0.55, 0.40))                # past the hood's front wall
+    with pytest.raises(ValueError, match=r"window.*roof \(0\.470 m\)"):
+        SceneConfig(window=(0.05, 0.56, -0.55, 0.60))                # above the roof
+    SceneConfig(window=(0.05, 0.80, -0.55, 0.40), chute_width=0.39)  # a wider chute takes it
+
+
 def test_bucket_capacity_is_the_section_area_times_width():
     sc = SceneConfig()
     prof = BucketProfile.from_scene(sc)

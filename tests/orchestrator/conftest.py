@@ -28,7 +28,7 @@ TINY = [
     "evaluation.sweep_step=0.5", "evaluation.random_sweep_step=0.5",
     "psd.fractions=[0.55,0.4,0.05]",      # few 5 mm spheres: ~5x fewer particles per record
     "evaluation.table4=false", "evaluation.training_contexts=true", "evaluation.random_scenarios=0", "evaluation.snapshots=2", "evaluation.agreement_records=2",
-    "vision.data.width=64", "vision.data.height=48", "vision.data.train_images=16",
+    "vision.data.width=32", "vision.data.height=64", "vision.data.train_images=16",
     "vision.data.test_images=8", "vision.data.shifted_images=8",
     "vision.data.sprites_per_material=12", "vision.data.shifted_sprites=6",
     "vision.train.epochs=1", "vision.model_width=4", "vision.train.amp=off",

@@ -55,7 +55,8 @@ def test_full_scale_has_the_articles_sizes(tmp_path):
     plan = plan_of(["+experiment=wood", "scale=full"], tmp_path)
     assert plan.scene.buckets_measured == 5 and not plan.scene.slice          # 5 buckets, full width
     d = plan.vision["data"]
-    assert (d["width"], d["height"], d["train_images"], d["test_images"]) == (496, 320, 3380, 820)  # Table 1
+    assert (d["train_images"], d["test_images"]) == (3380, 820)                   # Table 1
+    assert abs(d["width"] * d["height"] / (496 * 320) - 1) < 0.02      # the article's pixel count
     assert plan.train.model_kwargs == {"width": 64} and plan.train.epochs == 30 and plan.train.lr == 1e-3
     a = plan.a3c                                                               # Table 2
     assert (a.processes, a.episodes_per_process, a.max_steps, a.lr, a.gamma, a.hidden) == (10, 22, 25, 1e-3, 0.99, 32)
@@ -77,6 +78,7 @@ def test_transunet_group_uses_the_articles_learning_rate(tmp_path):
 def test_laptop_unet_trains_on_crops_and_full_scale_on_whole_frames(tmp_path):
     plan = plan_of(["+experiment=wood"], tmp_path)
     assert plan.train.crop_size == (96, 160) and plan.train.crops_per_image == 6
+    assert plan.train.model_kwargs == {"widths": [8, 8, 16, 32]}         # thin deep levels
     full = plan_of(["+experiment=wood", "scale=full"], tmp_path)
     assert full.train.crop_size is None
     with pytest.raises(Exception, match=r"crop_size.*multiple of 16"):
@@ -106,7 +108,9 @@ def test_wrong_type_fails_at_composition_naming_key_and_value():
     ("stages=[fill,train]", ["stages", "train", "allowed"]),
     ("rl.contexts.materials=[coal]", ["rl.contexts.materials", "coal", "allowed"]),
     ("vision.data.height=100", ["vision.data.height", "100", "multiple of 16"]),
+    ("vision.data.height=208", ["vision.data.width/height", "(160, 208)", "square pixels"]),
     ("vision.mask_source=camera", ["vision.mask_source", "camera", "segmenter"]),
+    ("vision.unet_widths=[8,0]", ["vision.unet_widths", "[8, 0]", "channel counts"]),
 ])
 def test_out_of_range_value_fails_before_any_stage_naming_key_value_and_range(override, words, tmp_path):
     with pytest.raises(ConfigError) as exc:

@@ -127,10 +127,12 @@ def evaluate(model: ActorCritic, env, scenarios: Sequence[Scenario]) -> list[Epi
 
 
 def comparison_rows(traces: Sequence[EpisodeTrace], sweeps: Sequence[SweepResult],
-                    searches: Sequence[SearchResult] = (), agent_step: float = 0.1) -> list[dict]:
+                    searches: Sequence[SearchResult] = (), agent_step: float = 0.25,
+                    smallest_step: float | None = None) -> list[dict]:
     """One row per scenario: the agent's final speed and outlet share beside the sweep optimum
-    and the direct search; ``within_one_step`` when |final - optimum| <= ``agent_step`` [m/s]
-    (the smallest speed change of the action set)."""
+    and the direct search. ``within_one_step``: |final - optimum| <= ``agent_step`` [m/s], the
+    largest speed change of the action set, i.e. the optimum is one action away;
+    ``within_smallest_step`` (with ``smallest_step``): the same with the smallest change."""
     if len(sweeps) != len(traces) or (searches and len(searches) != len(traces)):
         raise ValueError(f"need one sweep (and search) per trace: {len(traces)} traces, "
                          f"{len(sweeps)} sweeps, {len(searches)} searches")
@@ -146,6 +148,8 @@ def comparison_rows(traces: Sequence[EpisodeTrace], sweeps: Sequence[SweepResult
                "sweep_simulations": sw.n_simulations,
                "abs_error_speed": abs(tr.final_speed - sw.optimum_speed),
                "within_one_step": abs(tr.final_speed - sw.optimum_speed) <= agent_step + 1e-9}
+        if smallest_step is not None:
+            row["within_smallest_step"] = abs(tr.final_speed - sw.optimum_speed) <= smallest_step + 1e-9
         if searches:
             se = searches[k]
             row.update(search_speed=se.best_speed, search_share=se.best_share,

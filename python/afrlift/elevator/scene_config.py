@@ -74,8 +74,12 @@ class SceneConfig:
     feed_opening: float = 0.05
     """Length of the feed opening across the stream (x) [m]; its area is this times
     ``bucket_width``. The feed velocity times area times bulk density is the mass flow."""
-    window: tuple[float, float, float, float] = (0.05, 0.80, -0.55, 0.40)
-    """Plexiglass window (x_min, x_max, z_min, z_max) on the front wall [m]."""
+    window: tuple[float, float, float, float] = (0.05, 0.56, -0.55, 0.42)
+    """Plexiglass window (x_min, x_max, z_min, z_max) on the front wall [m]: a rectangle of the
+    head's front wall, so it lies inside the casing (between the back wall and the hood's front
+    wall, below the roof). The default spans the lip to the hood's front wall and the discharge
+    from the top of the pulley to below the lip; 0.51 m x 0.97 m, so the camera's image is taller
+    than wide (square pixels: 160 x 304 px at laptop scale)."""
     reward_height: float = 0.30
     """Height of the reward window above and below the chute lip [m]."""
     reward_reach: float = 0.25
@@ -122,6 +126,17 @@ class SceneConfig:
         x0, x1, z0, z1 = self.window
         if not (x1 > x0 and z1 > z0):
             raise ValueError(f"{o}.window = {self.window!r} must have x_max > x_min and z_max > z_min")
+        # The window is part of the head's front wall: past the hood's front wall or above the
+        # roof the camera would look at the outside of the casing.
+        x_back = -(self.lip_radius + self.casing_clearance)
+        x_front = self.lip_radius + self.lip_clearance + self.chute_width
+        z_roof = self.lip_radius + self.hood_clearance
+        tol = 1e-9
+        if x0 < x_back - tol or x1 > x_front + tol or z1 > z_roof + tol:
+            raise ValueError(
+                f"{o}.window = {self.window!r} must lie inside the head casing: x from the back wall "
+                f"({x_back:.3f} m) to the hood's front wall ({x_front:.3f} m = lip radius + "
+                f"lip_clearance + chute_width) and z up to the roof ({z_roof:.3f} m)")
         check_range(o, "reward_height", self.reward_height, 0.01, 5.0)
         check_range(o, "reward_reach", self.reward_reach, 0.01, 5.0)
         check_int(o, "buckets_measured", self.buckets_measured, 1, 50)
