@@ -477,6 +477,8 @@ def stage_evaluate(rc: RunContext) -> dict:
     metrics = {"success_rate": float(np.mean([r["agent_success"] for r in rows])) if n else float("nan"),
                "within_one_step": float(np.mean([r["within_one_step"] for r in rows])) if n else float("nan"),
                "within_smallest_step": float(np.mean([r["within_smallest_step"] for r in rows])) if n else float("nan"),
+               "within_one_step_of_best_share":
+                   float(np.mean([r["within_one_step_of_best_share"] for r in rows])) if n else float("nan"),
                "mean_outlet_share": float(np.mean([r["agent_outlet_share"] for r in rows])) if n else float("nan"),
                "sweep_success_rate": float(np.mean([bool(np.any(s.success)) for s in sweeps])) if n else float("nan"),
                "search_success_rate": float(np.mean([s.success for s in searches])) if n else float("nan"),

@@ -46,6 +46,7 @@ def test_brute_force_sweep_finds_the_lowest_successful_speed():
     # known table: outlet share 1 - 0.3 |v - 1.0| >= 0.95 from 0.85 m/s (0.833 off-grid)
     assert sw.optimum_speed == pytest.approx(0.85) and sw.n_simulations == 31
     assert sw.success.sum() == 7
+    assert sw.best_share_speed == pytest.approx(1.0)        # the peak of the table's share
 
 
 def test_golden_section_search_reaches_the_band_with_fewer_simulations():
@@ -69,6 +70,8 @@ def test_greedy_trace_and_comparison_with_the_sweep(tmp_path):
     row = comparison_rows([tr], [sw], [golden_section_search(ev, WOOD, GRID)])[0]
     assert row["final_speed"] == pytest.approx(1.15) and row["sweep_optimum_speed"] == pytest.approx(0.85)
     assert row["within_one_step"] is False and row["agent_simulations"] == 3   # 0.30 > 0.25
+    assert row["sweep_best_share_speed"] == pytest.approx(1.0)
+    assert row["within_one_step_of_best_share"] is True                      # 0.15 <= 0.25
     wide = comparison_rows([tr], [sw], agent_step=0.3, smallest_step=0.1)[0]
     assert wide["within_one_step"] is True and wide["within_smallest_step"] is False
     # plots and Table 4 files

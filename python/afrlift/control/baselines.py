@@ -3,7 +3,9 @@
 * :func:`brute_force_sweep` scores every speed of the grid: the true optimum of the simulation.
   The optimum is the lowest speed that reaches Eq. (1)'s success (m_o >= 0.95 m_i), the article's
   goal of "the optimum discharge at the lowest possible speed"; when no speed succeeds, the speed
-  of the highest outlet share (lowest such speed on ties).
+  of the highest outlet share (lowest such speed on ties). Beside it, ``best_share_speed`` reads
+  the same phrase the other way round: the speed of the highest outlet share, the lowest one on
+  ties (the most material into the chute, then the least speed).
 * :func:`golden_section_search` finds the maximum of the outlet share (or the Eq. (1) reward) over
   the grid with a golden-section search on grid indices, assuming one peak, and stops at the
   first success when ``stop_at_success``.
@@ -28,7 +30,8 @@ INV_PHI = (math.sqrt(5.0) - 1.0) / 2.0
 @dataclass(frozen=True)
 class SweepResult:
     """Every grid speed scored: speeds [m/s], outlet shares, rewards, success flags (all (n,)),
-    the optimum speed and its outlet share, and the number of simulations (n)."""
+    the optimum speed and its outlet share (the lowest successful speed), the speed of the
+    highest outlet share (lowest on ties) and the number of simulations (n)."""
 
     context: dict
     speeds: np.ndarray
@@ -38,6 +41,7 @@ class SweepResult:
     optimum_speed: float
     optimum_share: float
     n_simulations: int
+    best_share_speed: float = float("nan")
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -80,13 +84,11 @@ def brute_force_sweep(evaluator: StateEvaluator, context: ElevatorContext,
     share = np.array([o.outlet_share for o in outs])
     reward = np.array([o.reward for o in outs])
     success = np.array([o.success for o in outs])
-    if success.any():
-        k = int(np.flatnonzero(success)[0])
-    else:
-        k = int(np.flatnonzero(share == share.max())[0])
+    best = int(np.flatnonzero(share == share.max())[0])
+    k = int(np.flatnonzero(success)[0]) if success.any() else best
     return SweepResult(context=context.to_dict(), speeds=s, outlet_share=share, reward=reward,
                        success=success, optimum_speed=float(s[k]), optimum_share=float(share[k]),
-                       n_simulations=len(s))
+                       n_simulations=len(s), best_share_speed=float(s[best]))
 
 
 def golden_section_search(evaluator: StateEvaluator, context: ElevatorContext,
