@@ -198,3 +198,16 @@ def test_crop_config_errors_name_the_key():
     with pytest.raises(ValueError, match=r"TrainConfig.crop_foreground"):
         TrainConfig(crop_foreground=1.5)
     assert TrainConfig(crop_size=[96, 160]).to_dict()["crop_size"] == [96, 160]
+
+
+def test_soft_dice_loss_known_answers():
+    from afrlift.vision.train import soft_dice_loss
+    t = torch.zeros(2, 1, 4, 4)
+    t[0, 0, :2, :2] = 1.0                                        # 4 material pixels in all
+    sure = torch.where(t > 0, 30.0, -30.0)
+    assert float(soft_dice_loss(sure, t)) == pytest.approx(0.0, abs=1e-6)
+    half = torch.zeros_like(t)                                   # p = 0.5 everywhere
+    # 1 - (2 * 0.5 * 4 + 1) / (0.5 * 32 + 4 + 1) = 1 - 5 / 21
+    assert float(soft_dice_loss(half, t)) == pytest.approx(1 - 5 / 21)
+    with pytest.raises(ValueError, match="dice_weight"):
+        TrainConfig(dice_weight=-1.0)

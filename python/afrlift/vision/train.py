@@ -52,6 +52,14 @@ class TrainResult:
     train_cpu_seconds: float = 0.0
 
 
+def soft_dice_loss(logits: torch.Tensor, target: torch.Tensor, eps: float = 1.0) -> torch.Tensor:
+    """1 - soft dice of a batch, pooled over all its pixels like the reported dice:
+    1 - (2 sum(p t) + eps) / (sum(p) + sum(t) + eps), p = sigmoid(logits)."""
+    p = torch.sigmoid(logits)
+    inter = (p * target).sum()
+    return 1.0 - (2.0 * inter + eps) / (p.sum() + target.sum() + eps)
+
+
 def _device(config: TrainConfig) -> torch.device:
     if config.device == "cuda" or (config.device == "auto" and torch.cuda.is_available()):
         if not torch.cuda.is_available():
@@ -297,6 +305,8 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
             with _autocast(device, amp_dtype):
                 logits = model(x)
             loss = loss_fn(logits.float(), y)
+            if config.dice_weight:
+                loss = loss + config.dice_weight * soft_dice_loss(logits.float(), y)
             scaler.scale(loss).backward()
             if config.grad_clip > 0:
                 scaler.unscale_(opt)

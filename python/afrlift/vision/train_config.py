@@ -37,6 +37,8 @@ class TrainConfig:
     lr_min, lr_gamma, lr_step: schedule parameters.
     weight_decay: Adam's L2 term.
     grad_clip: largest gradient norm (0: no clipping).
+    dice_weight: weight of a soft-dice term added to the BCE, (1 - soft dice of the batch)
+        (0: BCE alone, the article's loss).
     patience: epochs without a better test dice before stopping (article: 10).
     min_delta: improvement in test dice that counts as better.
     median_ksize: median filter of the preprocessing [px] (0: none).
@@ -79,6 +81,7 @@ class TrainConfig:
     lr_step: int = 5
     weight_decay: float = 0.0
     grad_clip: float = 1.0
+    dice_weight: float = 0.0
     patience: int = 10
     min_delta: float = 0.0
     median_ksize: int = 0
@@ -111,6 +114,7 @@ class TrainConfig:
         check_range("TrainConfig.lr_step", self.lr_step, 1, 100_000, integer=True)
         check_range("TrainConfig.weight_decay", self.weight_decay, 0.0, 1.0)
         check_range("TrainConfig.grad_clip", self.grad_clip, 0.0, None)
+        check_range("TrainConfig.dice_weight", self.dice_weight, 0.0, 10.0)
         check_range("TrainConfig.patience", self.patience, 1, 100_000, integer=True)
         check_range("TrainConfig.min_delta", self.min_delta, 0.0, 1.0)
         check_choice("TrainConfig.median_ksize", self.median_ksize, MEDIAN_KSIZES)
