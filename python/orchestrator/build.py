@@ -111,15 +111,16 @@ def build_plan(c: dict, base_dir: str | pathlib.Path = ".") -> Plan:
     reward = _make("reward", lambda d: RewardConfig(**d), c["reward"])
     tr = dict(c["vision"]["train"])
     tr["progress"] = bool(tr["progress"] and c["progress"])
-    w = c["vision"].get("model_width")
+    w, uw = c["vision"].get("model_width"), c["vision"].get("unet_widths")
+    if uw is not None:
+        _check(isinstance(uw, list) and 1 <= len(uw) <= 8 and all(isinstance(k, int) and 1 <= k <= 1024
+                                                                   for k in uw),
+               "vision.unet_widths", uw, "a list of 1 to 8 channel counts in [1, 1024]")
     if w is not None:
         _check(isinstance(w, int) and 1 <= w <= 1024, "vision.model_width", w, "integer in [1, 1024]")
-        uw = c["vision"].get("unet_widths")
-        if uw is not None:
-            _check(isinstance(uw, list) and 1 <= len(uw) <= 8 and all(isinstance(k, int) and 1 <= k <= 1024
-                                                                       for k in uw),
-                   "vision.unet_widths", uw, "a list of 1 to 8 channel counts in [1, 1024]")
         tr["model_kwargs"] = model_kwargs_for(tr["model"], w, uw)
+    elif uw is not None and tr["model"] == "unet":
+        tr["model_kwargs"] = {"widths": list(uw)}
     crop = c["vision"].get("crop_size")
     if crop is not None and tr["model"] == "unet":
         tr["crop_size"] = list(crop)

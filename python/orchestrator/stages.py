@@ -474,12 +474,14 @@ def stage_evaluate(rc: RunContext) -> dict:
         figures.append(f"trace_{tr.scenario.name}.png")
     agreement = _agreement(rc) if p.vision["mask_source"] == "segmenter" else None
     n = len(rows)
-    metrics = {"success_rate": float(np.mean([r["agent_success"] for r in rows])) if n else float("nan"),
-               "within_one_step": float(np.mean([r["within_one_step"] for r in rows])) if n else float("nan"),
-               "within_smallest_step": float(np.mean([r["within_smallest_step"] for r in rows])) if n else float("nan"),
-               "within_one_step_of_best_share":
-                   float(np.mean([r["within_one_step_of_best_share"] for r in rows])) if n else float("nan"),
-               "mean_outlet_share": float(np.mean([r["agent_outlet_share"] for r in rows])) if n else float("nan"),
+
+    def row_mean(key: str) -> float:
+        return float(np.mean([r[key] for r in rows])) if n else float("nan")
+    metrics = {"success_rate": row_mean("agent_success"),
+               "within_one_step": row_mean("within_one_step"),
+               "within_smallest_step": row_mean("within_smallest_step"),
+               "within_one_step_of_best_share": row_mean("within_one_step_of_best_share"),
+               "mean_outlet_share": row_mean("agent_outlet_share"),
                "sweep_success_rate": float(np.mean([bool(np.any(s.success)) for s in sweeps])) if n else float("nan"),
                "search_success_rate": float(np.mean([s.success for s in searches])) if n else float("nan"),
                "scenarios": n}

@@ -79,6 +79,8 @@ def test_laptop_unet_trains_on_crops_and_full_scale_on_whole_frames(tmp_path):
     plan = plan_of(["+experiment=wood"], tmp_path)
     assert plan.train.crop_size == (96, 160) and plan.train.crops_per_image == 6
     assert plan.train.model_kwargs == {"widths": [8, 8, 16, 32]}         # thin deep levels
+    alone = plan_of(["+experiment=wood", "vision.model_width=null"], tmp_path)
+    assert alone.train.model_kwargs == {"widths": [8, 8, 16, 32]}        # not tied to model_width
     full = plan_of(["+experiment=wood", "scale=full"], tmp_path)
     assert full.train.crop_size is None
     with pytest.raises(Exception, match=r"crop_size.*multiple of 16"):

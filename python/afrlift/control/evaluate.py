@@ -140,6 +140,7 @@ def comparison_rows(traces: Sequence[EpisodeTrace], sweeps: Sequence[SweepResult
                          f"{len(sweeps)} sweeps, {len(searches)} searches")
     rows = []
     for k, (tr, sw) in enumerate(zip(traces, sweeps)):
+        err = abs(tr.final_speed - sw.optimum_speed)
         row = {"scenario": tr.scenario.name, "material": tr.scenario.context.material,
                "psd": "/".join(f"{100 * p:.0f}" for p in tr.scenario.context.psd),
                "start_speed": tr.scenario.start_speed, "final_speed": tr.final_speed,
@@ -149,12 +150,12 @@ def comparison_rows(traces: Sequence[EpisodeTrace], sweeps: Sequence[SweepResult
                "sweep_optimum_speed": sw.optimum_speed, "sweep_optimum_share": sw.optimum_share,
                "sweep_simulations": sw.n_simulations,
                "sweep_best_share_speed": sw.best_share_speed,
-               "abs_error_speed": abs(tr.final_speed - sw.optimum_speed),
-               "within_one_step": abs(tr.final_speed - sw.optimum_speed) <= agent_step + 1e-9,
+               "abs_error_speed": err,
+               "within_one_step": err <= agent_step + 1e-9,
                "within_one_step_of_best_share":
                    abs(tr.final_speed - sw.best_share_speed) <= agent_step + 1e-9}
         if smallest_step is not None:
-            row["within_smallest_step"] = abs(tr.final_speed - sw.optimum_speed) <= smallest_step + 1e-9
+            row["within_smallest_step"] = err <= smallest_step + 1e-9
         if searches:
             se = searches[k]
             row.update(search_speed=se.best_speed, search_share=se.best_share,

@@ -273,11 +273,8 @@ class HeadLayout:
 
 def head_layout(scene: SceneConfig) -> HeadLayout:
     r_lip = scene.lip_radius
-    x_back = -(r_lip + scene.casing_clearance)
-    x_lip = r_lip + scene.lip_clearance
+    x_back, x_lip, x_front, z_roof = scene.x_back, scene.x_lip, scene.x_front, scene.z_roof
     z_lip = scene.lip_height
-    x_front = x_lip + scene.chute_width
-    z_roof = r_lip + scene.hood_clearance
     z_fb = scene.fallback_level
     z_bottom = z_fb - 0.25
     cs_top = z_lip - scene.chute_sink_drop

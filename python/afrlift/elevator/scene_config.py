@@ -128,15 +128,12 @@ class SceneConfig:
             raise ValueError(f"{o}.window = {self.window!r} must have x_max > x_min and z_max > z_min")
         # The window is part of the head's front wall: past the hood's front wall or above the
         # roof the camera would look at the outside of the casing.
-        x_back = -(self.lip_radius + self.casing_clearance)
-        x_front = self.lip_radius + self.lip_clearance + self.chute_width
-        z_roof = self.lip_radius + self.hood_clearance
         tol = 1e-9
-        if x0 < x_back - tol or x1 > x_front + tol or z1 > z_roof + tol:
+        if x0 < self.x_back - tol or x1 > self.x_front + tol or z1 > self.z_roof + tol:
             raise ValueError(
                 f"{o}.window = {self.window!r} must lie inside the head casing: x from the back wall "
-                f"({x_back:.3f} m) to the hood's front wall ({x_front:.3f} m = lip radius + "
-                f"lip_clearance + chute_width) and z up to the roof ({z_roof:.3f} m)")
+                f"({self.x_back:.3f} m) to the hood's front wall ({self.x_front:.3f} m = lip radius + "
+                f"lip_clearance + chute_width) and z up to the roof ({self.z_roof:.3f} m)")
         check_range(o, "reward_height", self.reward_height, 0.01, 5.0)
         check_range(o, "reward_reach", self.reward_reach, 0.01, 5.0)
         check_int(o, "buckets_measured", self.buckets_measured, 1, 50)
@@ -168,6 +165,26 @@ class SceneConfig:
     def lip_radius(self) -> float:
         """Radius of the bucket lip circle around the pulley centre [m]."""
         return self.pulley_radius + self.bucket_projection
+
+    @property
+    def x_back(self) -> float:
+        """x of the casing's back wall (up-leg side) [m]."""
+        return -(self.lip_radius + self.casing_clearance)
+
+    @property
+    def x_lip(self) -> float:
+        """x of the chute lip (top of the down-leg wall) [m]."""
+        return self.lip_radius + self.lip_clearance
+
+    @property
+    def x_front(self) -> float:
+        """x of the hood's front wall, the far side of the chute [m]."""
+        return self.x_lip + self.chute_width
+
+    @property
+    def z_roof(self) -> float:
+        """z of the hood's roof [m]."""
+        return self.lip_radius + self.hood_clearance
 
     def to_dict(self) -> dict:
         d = asdict(self)

@@ -304,9 +304,10 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
             opt.zero_grad(set_to_none=True)
             with _autocast(device, amp_dtype):
                 logits = model(x)
-            loss = loss_fn(logits.float(), y)
+            logits = logits.float()
+            loss = loss_fn(logits, y)
             if config.dice_weight:
-                loss = loss + config.dice_weight * soft_dice_loss(logits.float(), y)
+                loss = loss + config.dice_weight * soft_dice_loss(logits, y)
             scaler.scale(loss).backward()
             if config.grad_clip > 0:
                 scaler.unscale_(opt)
