@@ -48,6 +48,8 @@ def main(argv=None) -> int:
     ap.add_argument("--model", choices=("unet", "transunet"), default="unet", help="without --checkpoint")
     ap.add_argument("--width", type=int, default=8, help="UNet width without --checkpoint")
     ap.add_argument("--widths", help="UNet channels per level without --checkpoint, e.g. 8,16,32,64")
+    ap.add_argument("--patch-size", type=int, default=1,
+                    help="UNet patchify stem without --checkpoint (2: the blocks run at half resolution)")
     ap.add_argument("--resolution", help="W x H of the frames (default: the checkpoint's, else the laptop scale's 160x304)")
     ap.add_argument("--amp", choices=("auto", "off", "bf16"), default="auto",
                     help="Segmenter autocast (auto: as the checkpoint was trained; off without one)")
@@ -72,6 +74,7 @@ def main(argv=None) -> int:
         opts["amp"] = "off" if args.amp == "auto" else args.amp
         torch.manual_seed(0)
         unet_kw = {"widths": [int(c) for c in args.widths.split(",")]} if args.widths else {"width": args.width}
+        unet_kw["patch_size"] = args.patch_size
         net = models.UNet(**unet_kw) if args.model == "unet" else models.TransUNet(
             widths=(8, 16, 32), embed_dim=64, num_heads=4, mlp_dim=128, decoder_width=64, img_size=(H, W))
         seg = Segmenter(net, batch_size=args.batch, **opts)

@@ -77,11 +77,13 @@ class Plan:
         return [c.psd for c in self.training_contexts]
 
 
-def model_kwargs_for(model: str, width: int, unet_widths: list[int] | None = None) -> dict:
+def model_kwargs_for(model: str, width: int, unet_widths: list[int] | None = None,
+                     unet_patch_size: int = 1) -> dict:
     """Keyword arguments of the vision model at ``vision.model_width`` (a UNET takes
-    ``vision.unet_widths`` instead when that is set)."""
+    ``vision.unet_widths`` instead when that is set, and ``vision.unet_patch_size``)."""
     if model == "unet":
-        return {"widths": list(unet_widths)} if unet_widths else {"width": width}
+        kw = {"widths": list(unet_widths)} if unet_widths else {"width": width}
+        return {**kw, "patch_size": unet_patch_size} if unet_patch_size > 1 else kw
     if model == "transunet":
         if width >= 64:
             return {}
@@ -112,15 +114,19 @@ def build_plan(c: dict, base_dir: str | pathlib.Path = ".") -> Plan:
     tr = dict(c["vision"]["train"])
     tr["progress"] = bool(tr["progress"] and c["progress"])
     w, uw = c["vision"].get("model_width"), c["vision"].get("unet_widths")
+    ps = c["vision"].get("unet_patch_size", 1)
     if uw is not None:
         _check(isinstance(uw, list) and 1 <= len(uw) <= 8 and all(isinstance(k, int) and 1 <= k <= 1024
                                                                    for k in uw),
                "vision.unet_widths", uw, "a list of 1 to 8 channel counts in [1, 1024]")
+    _check(isinstance(ps, int) and 1 <= ps <= 8, "vision.unet_patch_size", ps, "integer in [1, 8]")
     if w is not None:
         _check(isinstance(w, int) and 1 <= w <= 1024, "vision.model_width", w, "integer in [1, 1024]")
-        tr["model_kwargs"] = model_kwargs_for(tr["model"], w, uw)
-    elif uw is not None and tr["model"] == "unet":
-        tr["model_kwargs"] = {"widths": list(uw)}
+        tr["model_kwargs"] = model_kwargs_for(tr["model"], w, uw, ps)
+    elif tr["model"] == "unet" and uw is not None:
+        tr["model_kwargs"] = model_kwargs_for("unet", 0, uw, ps)
+    elif tr["model"] == "unet" and ps > 1:
+        tr["model_kwargs"] = {**(tr.get("model_kwargs") or {}), "patch_size": ps}
     crop = c["vision"].get("crop_size")
     if crop is not None and tr["model"] == "unet":
         tr["crop_size"] = list(crop)
@@ -142,6 +148,15 @@ def build_plan(c: dict, base_dir: str | pathlib.Path = ".") -> Plan:
         _check(isinstance(d[k], int) and 8 <= d[k] <= 8192, f"vision.data.{k}", d[k], "integer in [8, 8192]")
         _check(d[k] % 16 == 0, f"vision.data.{k}", d[k],
                "a multiple of 16 (the networks halve the image four times; article: 496 x 320)")
+    if train.model == "unet":        # a patch stem or a deeper net needs more than 16
+        mk = train.model_kwargs
+        stride = mk.get("patch_size", 1) * 2 ** (len(mk["widths"]) if "widths" in mk else mk.get("depth", 4))
+        for k in ("width", "height"):
+            _check(d[k] % stride == 0, f"vision.data.{k}", d[k],
+                   f"a multiple of the UNET's stride {stride} (patch size x 2**depth)")
+        if train.crop_size is not None:
+            _check(all(k % stride == 0 for k in train.crop_size), "vision.crop_size", list(train.crop_size),
+                   f"multiples of the UNET's stride {stride} (patch size x 2**depth)")
     # An orthographic camera has square pixels: the image must have the window's aspect.
     wx, wz = scene.window[1] - scene.window[0], scene.window[3] - scene.window[2]
     aspect = (d["width"] / wx) / (d["height"] / wz)

@@ -131,6 +131,10 @@ class VisionSchema:
     """UNET channels per level set by the scale (None: ``model_width`` doubling per level, the
     article's shape). The laptop's [8, 8, 16, 32] keeps the full-resolution level at 8 channels
     and thins the deep ones, for <= 30 ms a frame on one core (docs/vision.md)."""
+    unet_patch_size: int = 1
+    """UNET patchify stem set by the scale: 1 = the article's net; 2 = a stride-2 stem and
+    output so the blocks run on a quarter of the pixels (for a camera of twice the resolution
+    at the same cost; the image and the crops must then be multiples of 2 * 2**depth)."""
     crop_size: Optional[List[int]] = None
     """Training crops [height, width] set by the scale, for the models that can train on crops
     (UNET: ``train.crop_size``); TransUNET's positional encoding fixes its input size, so it

@@ -87,6 +87,21 @@ def test_laptop_unet_trains_on_crops_and_full_scale_on_whole_frames(tmp_path):
         plan_of(["+experiment=wood", "vision.crop_size=[100,160]"], tmp_path)
 
 
+def test_unet_patch_stem_is_a_scale_knob_and_the_image_must_fit_its_stride(tmp_path):
+    hi = ["+experiment=wood", "vision.unet_patch_size=2", "vision.data.width=320", "vision.data.height=608"]
+    plan = plan_of(hi, tmp_path)
+    assert plan.train.model_kwargs == {"widths": [8, 8, 16, 32], "patch_size": 2}
+    alone = plan_of(hi + ["vision.model_width=null"], tmp_path)
+    assert alone.train.model_kwargs == {"widths": [8, 8, 16, 32], "patch_size": 2}
+    # 304 px = 9.5 x the stride 2 * 2**4 = 32: refused before any stage, naming the key
+    with pytest.raises(ConfigError, match=r"vision.data.height' = 304.*stride 32"):
+        plan_of(["+experiment=wood", "vision.unet_patch_size=2"], tmp_path)
+    with pytest.raises(ConfigError, match=r"vision.crop_size' = \[96, 176\].*stride 32"):
+        plan_of(hi + ["vision.crop_size=[96,176]"], tmp_path)
+    with pytest.raises(ConfigError, match=r"vision.unet_patch_size' = 0.*\[1, 8\]"):
+        plan_of(["+experiment=wood", "vision.unet_patch_size=0"], tmp_path)
+
+
 def test_unknown_key_fails_at_composition_naming_it():
     with pytest.raises(Exception) as exc:
         compose_cfg(["+experiment=wood", "scene.slice_widht=0.2"])

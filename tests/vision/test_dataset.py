@@ -12,7 +12,7 @@ from afrlift.vision.ballistic_frames import random_ballistic_frames
 from afrlift.vision.dataset import (DatasetError, SegmentationDataset, build_dataset, load_arrays,
                                     load_manifest, split_ids)
 from afrlift.vision.frame_style import StyleRanges
-from afrlift.vision.preprocess import preprocess
+from afrlift.vision.preprocess import network_input, preprocess, to_network_layout
 
 
 @pytest.fixture(scope="module")
@@ -84,6 +84,19 @@ def test_torch_dataset_applies_median_filter_and_scales_to_unit_range(built):
         SegmentationDataset(built.root, "val")
     with pytest.raises(ValueError, match=r"median_ksize must be one of .*, got 4"):
         preprocess(img, 4)
+
+
+@pytest.mark.parametrize("median_ksize", [0, 3])
+def test_inference_input_equals_the_training_preprocessing_bit_for_bit(built, median_ksize):
+    img, _ = load_arrays(built, "test")
+    import torch
+    fast = network_input(img, median_ksize)
+    ref = to_network_layout(torch.from_numpy(preprocess(img, median_ksize)))
+    assert fast.shape == ref.shape and fast.dtype == torch.float32
+    assert fast.is_contiguous(memory_format=torch.channels_last)
+    assert torch.equal(fast, ref)
+    with pytest.raises(ValueError, match=r"images must be uint8 \(H, W, 3\) or \(N, H, W, 3\), got float64"):
+        network_input(img.astype(np.float64), median_ksize)
 
 
 def test_shifted_set_uses_other_backgrounds(tmp_path, frames, small_bank):

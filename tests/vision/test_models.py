@@ -85,3 +85,30 @@ def test_unet_channels_per_level_and_batchnorm_folding_give_the_same_output():
         assert torch.allclose(f(x), m(x), atol=1e-5)
     with pytest.raises(ValueError, match=r"widths\[1\] must be an integer in \[1, 1024\], got 0"):
         UNet(widths=[4, 0])
+
+
+def test_unet_patch_stem_halves_the_blocks_resolution_and_keeps_every_output_pixel():
+    from afrlift.vision.models.fuse import fold_batchnorm
+    torch.manual_seed(0)
+    m = UNet(widths=[8, 8, 16], patch_size=2)
+    assert m.stride == 2 * 2 ** 3 and m.config["patch_size"] == 2
+    assert "patch_size" not in UNet(widths=[8, 8, 16]).config        # old checkpoints rebuild alike
+    # by hand: the plain net on 8 input channels, its 1x1 head (8 weights + 1 bias) replaced by the
+    # stem (2x2 conv 3->8 without bias, BN scale and shift) and a 2x2 transposed conv 8->1 with bias
+    plain = count_parameters(UNet(in_channels=8, widths=[8, 8, 16]))
+    assert count_parameters(m) == plain - (8 + 1) + (3 * 8 * 4 + 2 * 8) + (8 * 4 + 1)
+    m.train()
+    m(torch.rand(4, 3, 32, 48))
+    m.eval()
+    x = torch.rand(2, 3, 32, 48)
+    with torch.no_grad():
+        out = m(x)
+        assert out.shape == (2, 1, 32, 48)
+        assert torch.allclose(fold_batchnorm(m)(x), out, atol=1e-5)
+        # the blocks run on 16 x 24: the first level's feature maps are half the frame's size
+        assert m.downs[0](m.stem(x)).shape[-2:] == (16, 24)
+    assert count_parameters(UNet(**m.config)) == count_parameters(m)
+    with pytest.raises(ValueError, match="multiples of 16"):
+        m(torch.rand(1, 3, 24, 48))
+    with pytest.raises(ValueError, match=r"patch_size must be an integer in \[1, 8\], got 0"):
+        UNet(patch_size=0)

@@ -18,7 +18,7 @@ import torch.nn.functional as F
 from afrlift.vision._checks import check_choice, check_range
 from afrlift.vision.checkpoint import load_checkpoint, model_from_checkpoint
 from afrlift.vision.models.fuse import fold_batchnorm
-from afrlift.vision.preprocess import preprocess, to_network_layout
+from afrlift.vision.preprocess import network_input, to_network_layout
 
 AMP_MODES = ("off", "bf16")
 
@@ -85,11 +85,12 @@ class Segmenter:
         ph, pw = (-h) % s, (-w) % s
         out = np.empty((n, h, w), np.float32)
         for i in range(0, n, self.batch_size):
-            x = torch.from_numpy(preprocess(arr[i:i + self.batch_size], self.median_ksize)).to(self.device)
+            x = network_input(arr[i:i + self.batch_size], self.median_ksize, self.device)
             if ph or pw:
-                x = F.pad(x, (0, pw, 0, ph), mode="reflect" if min(h, w) > max(ph, pw) else "replicate")
+                x = to_network_layout(F.pad(x, (0, pw, 0, ph), mode="reflect" if min(h, w) > max(ph, pw)
+                                            else "replicate"), self.device)
             with self._autocast():
-                logits = self.net(to_network_layout(x, self.device))
+                logits = self.net(x)
             logits = logits[:, 0, :h, :w].float()
             out[i:i + len(x)] = torch.sigmoid(logits).cpu().numpy()
         return out[0] if single else out

@@ -11,7 +11,16 @@ convolution gives one logit per pixel. With ``width=64`` (64-128-256-512, bottle
 ``width * 2**level`` (e.g. ``(4, 16, 32, 64)``: a thin full-resolution level, which is where
 nearly all the compute of a small UNET goes); its length is then the depth.
 
-Input (N, in_channels, H, W) with H and W divisible by 2**depth; output logits (N, 1, H, W).
+``patch_size`` (optional, default 1 = the article's network) puts a patchify stem in front: a
+stride-p p×p convolution (with batch norm and ReLU) maps each p×p patch of the frame to the
+first level's channels, and a stride-p p×p transposed convolution maps the first level back to
+one logit per input pixel (a learned sub-pixel output). The blocks then run on 1/p² of the
+pixels, so a frame of twice the resolution costs about what the plain net costs at the lower
+one, while the stem and the output still see and draw every pixel: the outlines of small
+particles, where the dice is decided, keep the camera's full resolution (docs/vision.md).
+
+Input (N, in_channels, H, W) with H and W divisible by patch_size * 2**depth; output logits
+(N, out_channels, H, W).
 """
 from __future__ import annotations
 
@@ -38,7 +47,7 @@ class UNet(nn.Module):
     Stores its constructor arguments (``config``) so a checkpoint can rebuild it."""
 
     def __init__(self, in_channels: int = 3, width: int = 64, depth: int = 4, out_channels: int = 1,
-                 widths: tuple[int, ...] | list[int] | None = None) -> None:
+                 widths: tuple[int, ...] | list[int] | None = None, patch_size: int = 1) -> None:
         super().__init__()
         check_range("in_channels", in_channels, 1, 64, integer=True)
         check_range("out_channels", out_channels, 1, 64, integer=True)
@@ -50,13 +59,21 @@ class UNet(nn.Module):
             width, depth = int(widths[0]), len(widths)
         check_range("width", width, 1, 1024, integer=True)
         check_range("depth", depth, 1, 8, integer=True)
+        check_range("patch_size", patch_size, 1, 8, integer=True)
         self.config = {"in_channels": int(in_channels), "width": int(width), "depth": int(depth),
                        "out_channels": int(out_channels)}
         if widths is not None:
             self.config["widths"] = [int(c) for c in widths]
+        if patch_size > 1:
+            self.config["patch_size"] = int(patch_size)
         chans = list(self.config.get("widths") or [width * 2 ** k for k in range(depth)])
-        self.downs = nn.ModuleList()
         c = in_channels
+        self.stem = nn.Identity()
+        if patch_size > 1:
+            self.stem = nn.Sequential(nn.Conv2d(c, chans[0], patch_size, stride=patch_size, bias=False),
+                                      nn.BatchNorm2d(chans[0]), nn.ReLU(inplace=True))
+            c = chans[0]
+        self.downs = nn.ModuleList()
         for ch in chans:
             self.downs.append(DoubleConv(c, ch))
             c = ch
@@ -69,17 +86,19 @@ class UNet(nn.Module):
             self.ups.append(nn.ConvTranspose2d(below, ch, 2, stride=2))
             self.up_blocks.append(DoubleConv(ch * 2, ch))
             below = ch
-        self.head = nn.Conv2d(chans[0], out_channels, 1)
+        self.head = (nn.ConvTranspose2d(chans[0], out_channels, patch_size, stride=patch_size)
+                     if patch_size > 1 else nn.Conv2d(chans[0], out_channels, 1))
 
     @property
     def stride(self) -> int:
         """H and W of the input must be multiples of this."""
-        return 2 ** self.config["depth"]
+        return self.config.get("patch_size", 1) * 2 ** self.config["depth"]
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         s = self.stride
         if x.shape[-1] % s or x.shape[-2] % s:
             raise ValueError(f"UNet input H x W must be multiples of {s}, got {tuple(x.shape[-2:])}")
+        x = self.stem(x)
         skips = []
         for down in self.downs:
             x = down(x)
