@@ -49,7 +49,7 @@ def main() -> None:
     cfg = RewardConfig()
     geo = bench_geometry()
     print(f"{'resolution':>12} {'white px':>9} {'eps px':>7} {'median ms':>10} {'p90 ms':>8}")
-    for w, h in ((160, 96), (160, 304), (248, 160), (496, 320)):   # 160 x 304: laptop scale
+    for w, h in ((160, 96), (160, 304), (248, 160), (496, 320), (320, 608)):   # 160 x 304: laptop scale
         mask = parabola_mask(w, h, rng)
         times = []
         for _ in range(args.repeats):

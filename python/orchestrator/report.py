@@ -158,15 +158,16 @@ def write_report(rc) -> pathlib.Path:
         cols = ["scenario", "material", "psd", "start_speed", "final_speed", "agent_success",
                 "agent_steps", "agent_outlet_share", "sweep_optimum_speed", "sweep_optimum_share",
                 "search_speed", "search_success", "search_simulations", "within_one_step",
-                "within_smallest_step", "sweep_best_share_speed", "within_one_step_of_best_share"]
+                "within_smallest_step", "sweep_lowest_success_speed", "within_one_step_of_lowest_success"]
         parts.append(_table(cols, [[r.get(k, "") for k in cols] for r in ev["rows"]],
                             "Agent beside the baselines (brute-force sweep, golden-section search)"))
         m = ev["metrics"]
         parts.append(f"<p class='note'>Agent success {m['success_rate']:.2f}, final speed within one "
-                     f"action (the largest speed change) of the sweep optimum {m['within_one_step']:.2f}, "
-                     f"within the smallest change {m.get('within_smallest_step', float('nan')):.2f}, within one "
-                     f"action of the sweep's highest outlet share "
-                     f"{m.get('within_one_step_of_best_share', float('nan')):.2f}, mean outlet share "
+                     f"action (the largest speed change) of the sweep optimum (its highest outlet share) "
+                     f"{m['within_one_step']:.2f}, within the smallest change "
+                     f"{m.get('within_smallest_step', float('nan')):.2f}, within one action of the "
+                     f"sweep's lowest successful speed "
+                     f"{m.get('within_one_step_of_lowest_success', float('nan')):.2f}, mean outlet share "
                      f"{m['mean_outlet_share']:.3f} over {m['scenarios']} scenarios; the sweep finds a "
                      f"successful speed in {m['sweep_success_rate']:.2f} of them, the search in "
                      f"{m['search_success_rate']:.2f}.</p>")

@@ -480,7 +480,7 @@ def stage_evaluate(rc: RunContext) -> dict:
     metrics = {"success_rate": row_mean("agent_success"),
                "within_one_step": row_mean("within_one_step"),
                "within_smallest_step": row_mean("within_smallest_step"),
-               "within_one_step_of_best_share": row_mean("within_one_step_of_best_share"),
+               "within_one_step_of_lowest_success": row_mean("within_one_step_of_lowest_success"),
                "mean_outlet_share": row_mean("agent_outlet_share"),
                "sweep_success_rate": float(np.mean([bool(np.any(s.success)) for s in sweeps])) if n else float("nan"),
                "search_success_rate": float(np.mean([s.success for s in searches])) if n else float("nan"),

@@ -40,13 +40,14 @@ def test_random_scenarios_are_seeded_and_hold_out_training_psds():
     assert len({s.context.psd for s in a}) == 20
 
 
-def test_brute_force_sweep_finds_the_lowest_successful_speed():
+def test_brute_force_sweep_finds_the_highest_outlet_share_and_the_lowest_successful_speed():
     ev = StateEvaluator(TableMeasure(), DiscMasks())
     sw = brute_force_sweep(ev, WOOD, GRID)
-    # known table: outlet share 1 - 0.3 |v - 1.0| >= 0.95 from 0.85 m/s (0.833 off-grid)
-    assert sw.optimum_speed == pytest.approx(0.85) and sw.n_simulations == 31
-    assert sw.success.sum() == 7
-    assert sw.best_share_speed == pytest.approx(1.0)        # the peak of the table's share
+    # known table: outlet share 1 - 0.3 |v - 1.0|, peak at 1.0 m/s, >= 0.95 from 0.85 m/s
+    # (0.833 off-grid) to 1.15 m/s
+    assert sw.optimum_speed == pytest.approx(1.0) and sw.optimum_share == pytest.approx(1.0)
+    assert sw.n_simulations == 31 and sw.success.sum() == 7
+    assert sw.lowest_success_speed == pytest.approx(0.85)
 
 
 def test_golden_section_search_reaches_the_band_with_fewer_simulations():
@@ -68,12 +69,12 @@ def test_greedy_trace_and_comparison_with_the_sweep(tmp_path):
     ev = StateEvaluator(TableMeasure(), DiscMasks())
     sw = brute_force_sweep(ev, WOOD, GRID)
     row = comparison_rows([tr], [sw], [golden_section_search(ev, WOOD, GRID)])[0]
-    assert row["final_speed"] == pytest.approx(1.15) and row["sweep_optimum_speed"] == pytest.approx(0.85)
-    assert row["within_one_step"] is False and row["agent_simulations"] == 3   # 0.30 > 0.25
-    assert row["sweep_best_share_speed"] == pytest.approx(1.0)
-    assert row["within_one_step_of_best_share"] is True                      # 0.15 <= 0.25
-    wide = comparison_rows([tr], [sw], agent_step=0.3, smallest_step=0.1)[0]
-    assert wide["within_one_step"] is True and wide["within_smallest_step"] is False
+    assert row["final_speed"] == pytest.approx(1.15) and row["sweep_optimum_speed"] == pytest.approx(1.0)
+    assert row["within_one_step"] is True and row["agent_simulations"] == 3   # 0.15 <= 0.25
+    assert row["sweep_lowest_success_speed"] == pytest.approx(0.85)
+    assert row["within_one_step_of_lowest_success"] is False                 # 0.30 > 0.25
+    near = comparison_rows([tr], [sw], agent_step=0.3, smallest_step=0.1)[0]
+    assert near["within_one_step_of_lowest_success"] is True and near["within_smallest_step"] is False
     # plots and Table 4 files
     paths = [fig23_trace(tr, tmp_path / "fig23.png")]
     paths += write_table(table4_rows([tr]), tmp_path / "t4.csv", tmp_path / "t4.html", caption="Table 4")

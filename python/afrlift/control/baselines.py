@@ -1,11 +1,15 @@
 """Baselines beside the agent (issue 5): what a brute-force sweep and a direct 1-D search find.
 
 * :func:`brute_force_sweep` scores every speed of the grid: the true optimum of the simulation.
-  The optimum is the lowest speed that reaches Eq. (1)'s success (m_o >= 0.95 m_i), the article's
-  goal of "the optimum discharge at the lowest possible speed"; when no speed succeeds, the speed
-  of the highest outlet share (lowest such speed on ties). Beside it, ``best_share_speed`` reads
-  the same phrase the other way round: the speed of the highest outlet share, the lowest one on
-  ties (the most material into the chute, then the least speed).
+  The optimum is the speed of the highest outlet share m_o / m_i, the lowest such speed on ties
+  (the most material into the chute, then the least speed): what a brute-force search over the
+  speed maximises, as the direct search below does, and what the article's preference for low
+  speeds stands in for ("a greater amount of material was transported at the outlet ... at lower
+  speed values"). Beside it, ``lowest_success_speed`` is the lowest speed that reaches Eq. (1)'s
+  success (m_o >= 0.95 m_i). That one cannot serve as the agent's target: an episode ends at its
+  first success, so an agent coming down from above a success band stops within one action of
+  the band's top, whatever its policy, and a wood band here is 0.5 m/s wide (docs/control.md,
+  seventh session).
 * :func:`golden_section_search` finds the maximum of the outlet share (or the Eq. (1) reward) over
   the grid with a golden-section search on grid indices, assuming one peak, and stops at the
   first success when ``stop_at_success``.
@@ -30,8 +34,8 @@ INV_PHI = (math.sqrt(5.0) - 1.0) / 2.0
 @dataclass(frozen=True)
 class SweepResult:
     """Every grid speed scored: speeds [m/s], outlet shares, rewards, success flags (all (n,)),
-    the optimum speed and its outlet share (the lowest successful speed), the speed of the
-    highest outlet share (lowest on ties) and the number of simulations (n)."""
+    the optimum speed and its outlet share (the highest outlet share, lowest speed on ties), the
+    number of simulations (n) and the lowest successful speed (NaN if none succeeds)."""
 
     context: dict
     speeds: np.ndarray
@@ -41,7 +45,7 @@ class SweepResult:
     optimum_speed: float
     optimum_share: float
     n_simulations: int
-    best_share_speed: float = float("nan")
+    lowest_success_speed: float = float("nan")
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -85,10 +89,10 @@ def brute_force_sweep(evaluator: StateEvaluator, context: ElevatorContext,
     reward = np.array([o.reward for o in outs])
     success = np.array([o.success for o in outs])
     best = int(np.flatnonzero(share == share.max())[0])
-    k = int(np.flatnonzero(success)[0]) if success.any() else best
+    lowest = float(s[np.flatnonzero(success)[0]]) if success.any() else float("nan")
     return SweepResult(context=context.to_dict(), speeds=s, outlet_share=share, reward=reward,
-                       success=success, optimum_speed=float(s[k]), optimum_share=float(share[k]),
-                       n_simulations=len(s), best_share_speed=float(s[best]))
+                       success=success, optimum_speed=float(s[best]), optimum_share=float(share[best]),
+                       n_simulations=len(s), lowest_success_speed=lowest)
 
 
 def golden_section_search(evaluator: StateEvaluator, context: ElevatorContext,

@@ -130,11 +130,11 @@ def comparison_rows(traces: Sequence[EpisodeTrace], sweeps: Sequence[SweepResult
                     searches: Sequence[SearchResult] = (), agent_step: float = 0.25,
                     smallest_step: float | None = None) -> list[dict]:
     """One row per scenario: the agent's final speed and outlet share beside the sweep optimum
-    and the direct search. ``within_one_step``: |final - optimum| <= ``agent_step`` [m/s], the
-    largest speed change of the action set, i.e. the optimum is one action away;
-    ``within_smallest_step`` (with ``smallest_step``): the same with the smallest change;
-    ``within_one_step_of_best_share``: as ``within_one_step``, measured from the sweep's speed of
-    the highest outlet share instead of its lowest successful speed."""
+    (its highest outlet share) and the direct search. ``within_one_step``: |final - optimum| <=
+    ``agent_step`` [m/s], the largest speed change of the action set, i.e. the optimum is one
+    action away; ``within_smallest_step`` (with ``smallest_step``): the same with the smallest
+    change; ``within_one_step_of_lowest_success``: as ``within_one_step``, measured from the
+    sweep's lowest successful speed (False where none succeeds)."""
     if len(sweeps) != len(traces) or (searches and len(searches) != len(traces)):
         raise ValueError(f"need one sweep (and search) per trace: {len(traces)} traces, "
                          f"{len(sweeps)} sweeps, {len(searches)} searches")
@@ -149,11 +149,11 @@ def comparison_rows(traces: Sequence[EpisodeTrace], sweeps: Sequence[SweepResult
                "agent_simulations": len(set(np.round(tr.speeds, 6))),
                "sweep_optimum_speed": sw.optimum_speed, "sweep_optimum_share": sw.optimum_share,
                "sweep_simulations": sw.n_simulations,
-               "sweep_best_share_speed": sw.best_share_speed,
+               "sweep_lowest_success_speed": sw.lowest_success_speed,
                "abs_error_speed": err,
                "within_one_step": err <= agent_step + 1e-9,
-               "within_one_step_of_best_share":
-                   abs(tr.final_speed - sw.best_share_speed) <= agent_step + 1e-9}
+               "within_one_step_of_lowest_success":
+                   bool(abs(tr.final_speed - sw.lowest_success_speed) <= agent_step + 1e-9)}
         if smallest_step is not None:
             row["within_smallest_step"] = err <= smallest_step + 1e-9
         if searches:
