@@ -34,9 +34,7 @@ def make_plan(experiment: str, overrides: list[str]):
 
 
 def share(job: tuple) -> tuple[float, bool]:
-    experiment, overrides, context, speed = job
-    from orchestrator.adapters import StoreMeasure
-    measure = StoreMeasure.from_plan(make_plan(experiment, overrides))
+    measure, context, speed = job
     cached = measure.cached(context, speed)
     return measure(context, speed).outlet_share, cached
 
@@ -54,7 +52,9 @@ def main() -> None:
     unknown = [n for n in args.scenarios if n not in by_name]
     if unknown:
         raise SystemExit(f"--scenarios {unknown} not in experiment {args.experiment!r}; allowed: {sorted(by_name)}")
-    jobs = [(args.experiment, args.overrides, by_name[n].context, v) for n in args.scenarios for v in args.speeds]
+    from orchestrator.adapters import StoreMeasure
+    measure = StoreMeasure.from_plan(plan)
+    jobs = [(measure, by_name[n].context, v) for n in args.scenarios for v in args.speeds]
     t0 = time.perf_counter()
     with ProcessPoolExecutor(max(1, args.workers)) as ex:
         res = list(ex.map(share, jobs))

@@ -18,6 +18,7 @@ from afrlift.control.evaluate import Scenario, random_scenarios, table4_scenario
 from afrlift.elevator import PSD, Infeed, MaterialConfig, RunConfig, SceneConfig
 from afrlift.reward import RewardConfig
 from afrlift.vision import TrainConfig
+from afrlift.vision.models import UNet
 
 from orchestrator.schema import STAGES
 
@@ -149,8 +150,7 @@ def build_plan(c: dict, base_dir: str | pathlib.Path = ".") -> Plan:
         _check(d[k] % 16 == 0, f"vision.data.{k}", d[k],
                "a multiple of 16 (the networks halve the image four times; article: 496 x 320)")
     if train.model == "unet":        # a patch stem or a deeper net needs more than 16
-        mk = train.model_kwargs
-        stride = mk.get("patch_size", 1) * 2 ** (len(mk["widths"]) if "widths" in mk else mk.get("depth", 4))
+        stride = UNet.stride_for(**train.model_kwargs)
         for k in ("width", "height"):
             _check(d[k] % stride == 0, f"vision.data.{k}", d[k],
                    f"a multiple of the UNET's stride {stride} (patch size x 2**depth)")

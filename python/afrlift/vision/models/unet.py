@@ -89,10 +89,16 @@ class UNet(nn.Module):
         self.head = (nn.ConvTranspose2d(chans[0], out_channels, patch_size, stride=patch_size)
                      if patch_size > 1 else nn.Conv2d(chans[0], out_channels, 1))
 
+    @staticmethod
+    def stride_for(width: int = 64, depth: int = 4, widths=None, patch_size: int = 1, **_) -> int:
+        """The stride of a UNet built with these keyword arguments (the others are ignored):
+        patch_size * 2**depth, the depth being ``len(widths)`` where widths are given."""
+        return patch_size * 2 ** (len(widths) if widths is not None else depth)
+
     @property
     def stride(self) -> int:
         """H and W of the input must be multiples of this."""
-        return self.config.get("patch_size", 1) * 2 ** self.config["depth"]
+        return self.stride_for(**self.config)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         s = self.stride
