@@ -1,5 +1,5 @@
 # @package _global_
-# The controller's evaluation (issue 5): the agent trains on five PSDs of each material, none
+# The controller's evaluation: the agent trains on five PSDs of each material, none
 # of them Table 4's, and is played greedily on both Table 4 cases and 20 seeded random
 # scenarios whose PSDs are at least rl.contexts.min_distance from every training PSD; each
 # scenario gets its brute-force sweep (0.25 m/s) and a golden-section search beside it.
@@ -16,7 +16,7 @@ rl:
     psds: [[0.6, 0.2, 0.2], [0.2, 0.6, 0.2], [0.1, 0.2, 0.7], [0.5, 0.5, 0.0], [0.0, 0.45, 0.55]]
     min_distance: 0.1
   # every training state is in the store after the fill, so episodes cost no simulation:
-  # train as long as the seed study found reliable (docs/control.md: 2 x 1000 episodes, 28/30)
+  # train as long as the seed study finds reliable (docs/control.md: 2 x 1000 episodes, 28/30)
   a3c: {episodes_per_process: 1000, max_grad_norm: 1.0}
 evaluation:
   table4: true

@@ -4,7 +4,7 @@
 # width with front and back walls, PSDs drawn on a 1 % grid (Table 4's held out), 20 random
 # evaluation scenarios with full sweeps. Needs a GPU for the segmenter and many cores (or a
 # cluster: hydra/launcher=slurm) for the DEM. Images: the article's pixel count (496 x 320 =
-# 158 720 px) with square pixels over our window, which is taller than wide (0.51 x 0.97 m):
+# 158 720 px) with square pixels over the window, which is taller than wide (0.51 x 0.97 m):
 # 288 x 544 px = 156 672 px, 565 px/m.
 defaults:
   - override /scene: elevator_full_width

@@ -3,8 +3,8 @@
 # materials, geometry and physics; shrinks only counts: a periodic 13 cm slice, one bucket
 # per record, one training context (so the fill is one sweep of the 0.05 m/s grid: 31 records),
 # 160 x 304 images (square pixels over the 0.51 x 0.97 m window, 314 px/m: the 5 mm particles are
-# 1.6 px in radius; at 1 px the dice stalled near 0.9), a width-8 UNET trained for 5 minutes of two cores on crops (docs/vision.md),
-# 2 A3C workers.
+# 1.6 px in radius; at 1 px the dice stalls near 0.9), a UNET of widths 8-8-16-32 trained for
+# 300 CPU s per thread on two threads, on crops (docs/vision.md), 2 A3C workers.
 scene:
   slice: true
   buckets_measured: 1
@@ -16,10 +16,10 @@ vision:
   model_width: 8
   # UNET channels per level: 8 at full resolution, thin deep levels. On one AVX2 core it runs
   # 27 ms a frame at 160 x 304 against 42 ms for the doubling 8-16-32-64, at the same test dice
-  # (docs/vision.md, sixth session); oneDNN's kernels want multiples of 8 channels.
+  # (docs/vision.md); oneDNN's kernels want multiples of 8 channels.
   unet_widths: [8, 8, 16, 32]
   # median_ksize 0: a 3 px median at this resolution erases the 2 px particles it should keep;
-  # the 300 s budget counts CPU seconds per thread, so a busy machine trains as long, not less.
+  # the 300 s budget counts CPU seconds per thread, so other jobs on the machine do not shorten it.
   # The learning rate stays the model group's (the article's: UNET 1e-3, TransUNET 1e-4).
   # A UNET trains on 96 x 160 crops, 80 % of them centred on material, 6 per image and epoch:
   # the discharge covers ~1 % of a frame, and whole frames spent the budget on casing

@@ -7,8 +7,8 @@ pulley_radius: 0.25
 bucket_projection: 0.14
 bucket_depth: 0.16
 bucket_bottom: 0.06
-front_lip_angle: 40.0  # 55 pinned a part-filled bucket's content until the down-leg above 1.25 m/s
-                      # (docs/elevator.md, fifth session); 40 lets it slide out over the lip
+front_lip_angle: 40.0  # a 55 deg plate pins a part-filled bucket's content until the down-leg above
+                      # 1.25 m/s; at 40 deg it slides out over the lip (docs/elevator.md)
 pitch: 0.3
 belt_plate: 0.075
 acceleration: 1.0
