@@ -5,6 +5,10 @@
  * message that dem_last_error() returns (pass NULL for errors of dem_create). Callers pass
  * buffers with their lengths; no pointer to internal storage ever escapes.
  *
+ * Calls on one handle must not overlap (the Python bridge serialises them with a lock): a call
+ * made while another runs on the same handle is refused with DEM_ERR_STATE, and dem_destroy
+ * refuses (DEM_ERR_STATE, message through dem_last_error(NULL)) while a call is running.
+ *
  * Units are SI throughout (m, kg, s, Pa). Arrays of 3-vectors are row-major (n, 3), as numpy.
  * The declarations between the two CDEF markers are also the cffi cdef of the Python bridge
  * (python/afrlift/dem/_cdef.py); a test keeps the two identical.

@@ -1,5 +1,6 @@
 // The C ABI: every entry point catches everything, stores the message on the handle and
 // returns a status code, so a bad argument never takes the caller's process down.
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -14,19 +15,43 @@
 struct dem_sim {
   std::unique_ptr<dem::Simulation> sim;
   std::string last_error;
+  // Calls on one handle must not overlap (a step runs for long with the caller's lock, the
+  // GIL, released): 0 = idle, 1 = inside a call, 2 = being destroyed. An overlapping call is
+  // refused instead of racing on the state.
+  std::atomic<int> busy{0};
 };
 
 namespace {
 
 thread_local std::string g_create_error;
+// A call refused because its handle was busy cannot write the handle's message (the running
+// call owns it); the refusal is kept per thread and dem_last_error(handle) returns it.
+thread_local const dem_sim* g_refused = nullptr;
+thread_local std::string g_refused_error;
+
+struct BusyGuard {
+  std::atomic<int>& flag;
+  ~BusyGuard() { flag.store(0); }
+};
 
 template <typename F>
 int guarded(dem_sim* h, F&& body) {
+  // g_* strings are per thread; h->last_error is written only while this call holds h->busy
+  // (the guard is released after the catch blocks have run).
+  if (!h) {
+    g_create_error = "simulation handle is NULL (closed or never created)";
+    return DEM_ERR_STATE;
+  }
+  int idle = 0;
+  if (!h->busy.compare_exchange_strong(idle, 1)) {
+    g_refused = h;
+    g_refused_error = "simulation is in use by another call on the same handle (calls on one "
+                      "handle must not overlap: serialise them)";
+    return DEM_ERR_STATE;
+  }
+  g_refused = nullptr;
+  BusyGuard release{h->busy};
   try {
-    if (!h) {
-      g_create_error = "simulation handle is NULL (closed or never created)";
-      return DEM_ERR_STATE;
-    }
     if (!h->sim) {
       h->last_error = "simulation is closed";
       return DEM_ERR_STATE;
@@ -90,6 +115,7 @@ extern "C" {
 int dem_abi_version(void) { return DEM_ABI_VERSION; }
 
 const char* dem_last_error(const dem_sim* sim) {
+  if (sim && sim == g_refused) return g_refused_error.c_str();
   return sim ? sim->last_error.c_str() : g_create_error.c_str();
 }
 
@@ -119,6 +145,14 @@ int dem_create(double dt, const double* gravity, const double* lo, const double*
 }
 
 int dem_destroy(dem_sim* sim) {
+  if (!sim) return DEM_OK;
+  int idle = 0;
+  if (!sim->busy.compare_exchange_strong(idle, 2)) {
+    g_create_error = "dem_destroy: the simulation is in use by another call and was not destroyed; "
+                     "destroy it once that call has returned";
+    return DEM_ERR_STATE;
+  }
+  if (g_refused == sim) g_refused = nullptr;
   delete sim;
   return DEM_OK;
 }

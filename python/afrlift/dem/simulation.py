@@ -4,10 +4,15 @@
 Every array crossing the boundary is checked here (shape, dtype, finiteness) and copied into a
 contiguous buffer; the core checks values again and answers with a status code, which becomes
 an exception carrying the core's message. Nothing the core owns is ever exposed.
+
+Calls on one Simulation are serialised by a lock: cffi releases the GIL inside the core, so
+without it a second thread could add particles during a step, or free the handle under it.
+``close()`` waits for the running call to return.
 """
 from __future__ import annotations
 
 import os
+import threading
 from typing import Optional, Sequence, Union
 
 import numpy as np
@@ -126,6 +131,7 @@ class Simulation:
                  skin: Optional[float] = None, max_dt_fraction: float = 0.3,
                  max_speed: float = 100.0, hertz_velocity: float = 2.0) -> None:
         self._h = None
+        self._lock = threading.RLock()
         if not isinstance(threads, (int, np.integer)) or isinstance(threads, bool):
             raise ValueError(f"threads must be an integer, got {threads!r}")
         try:
@@ -155,10 +161,17 @@ class Simulation:
 
     # ---- lifecycle ---------------------------------------------------------------------
     def close(self) -> None:
-        """Frees the core's memory; any later call raises RuntimeError."""
-        if self._h is not None:
-            lib.dem_destroy(self._h)
-            self._h = None
+        """Frees the core's memory; any later call raises RuntimeError. A call running in
+        another thread (a long ``step``) is waited for first."""
+        lock = getattr(self, "_lock", None)
+        if lock is None:  # __init__ failed before the lock existed
+            return
+        with lock:
+            if self._h is not None:
+                status = lib.dem_destroy(self._h)
+                if status != lib.DEM_OK:
+                    raise DemError(status, ffi.string(lib.dem_last_error(ffi.NULL)).decode())
+                self._h = None
 
     def __enter__(self) -> "Simulation":
         return self
@@ -178,10 +191,12 @@ class Simulation:
         return self._h
 
     def _call(self, fn, *args) -> None:
-        h = self._handle()
-        status = fn(h, *args)
-        if status != lib.DEM_OK:
-            raise _ERRORS.get(status, DemError)(status, ffi.string(lib.dem_last_error(h)).decode())
+        with self._lock:
+            h = self._handle()
+            status = fn(h, *args)
+            if status != lib.DEM_OK:
+                raise _ERRORS.get(status, DemError)(status,
+                                                    ffi.string(lib.dem_last_error(h)).decode())
 
     # ---- materials and air -------------------------------------------------------------
     def add_material(self, material: Material) -> int:
@@ -190,10 +205,11 @@ class Simulation:
             raise ValueError(f"material must be an afrlift.dem.Material, got {type(material).__name__}")
         out = ffi.new("int *")
         model = lib.DEM_ROLLING_CDT if material.rolling_model == "cdt" else lib.DEM_ROLLING_EPSD2
-        self._call(lib.dem_add_material, material.young, material.poisson, material.density,
-                   material.restitution, material.friction, material.rolling_friction, model,
-                   material.cohesion, out)
-        self._materials.append(material)
+        with self._lock:  # the type id and the list of materials stay in step
+            self._call(lib.dem_add_material, material.young, material.poisson, material.density,
+                       material.restitution, material.friction, material.rolling_friction,
+                       model, material.cohesion, out)
+            self._materials.append(material)
         return int(out[0])
 
     def set_pair(self, type_a: int, type_b: int, restitution: Optional[float] = None,
@@ -347,9 +363,10 @@ class Simulation:
     def mesh_vertices(self, mesh: int) -> np.ndarray:
         """Current vertices (V, 3) of a mesh."""
         nv, nt = ffi.new("int64_t *"), ffi.new("int64_t *")
-        self._call(lib.dem_mesh_get_counts, int(mesh), nv, nt)
-        out = np.zeros((nv[0], 3))
-        self._call(lib.dem_mesh_get_vertices, int(mesh), nv[0], _dptr(out))
+        with self._lock:  # the count and the copy must see the same mesh
+            self._call(lib.dem_mesh_get_counts, int(mesh), nv, nt)
+            out = np.zeros((nv[0], 3))
+            self._call(lib.dem_mesh_get_vertices, int(mesh), nv[0], _dptr(out))
         return out
 
     # ---- sinks ----------------------------------------------------------------------------
@@ -363,10 +380,11 @@ class Simulation:
     def sink_masses(self, sink: int) -> dict[int, float]:
         """Mass [kg] removed by the sink so far, per particle tag."""
         n = ffi.new("int64_t *")
-        self._call(lib.dem_sink_get_count, int(sink), n)
-        tags = np.zeros(n[0], dtype=np.int32)
-        masses = np.zeros(n[0])
-        self._call(lib.dem_sink_get_masses, int(sink), n[0], _iptr(tags), _dptr(masses))
+        with self._lock:  # no step between the count and the copy
+            self._call(lib.dem_sink_get_count, int(sink), n)
+            tags = np.zeros(n[0], dtype=np.int32)
+            masses = np.zeros(n[0])
+            self._call(lib.dem_sink_get_masses, int(sink), n[0], _iptr(tags), _dptr(masses))
         return {int(t): float(m) for t, m in zip(tags, masses)}
 
     # ---- running and reading ------------------------------------------------------------------
@@ -390,13 +408,14 @@ class Simulation:
     def extract_atoms(self) -> dict[str, np.ndarray]:
         """Copies of the particle state: x, v, omega (N, 3); radius, mass (N,); type, tag
         (N,) int32; id (N,) int64. Particles are in the core's (cell-sorted) order."""
-        n = self.get_natoms()
-        a = {k: np.zeros((n, 3)) for k in ("x", "v", "omega")}
-        a.update(radius=np.zeros(n), mass=np.zeros(n), type=np.zeros(n, dtype=np.int32),
-                 id=np.zeros(n, dtype=np.int64), tag=np.zeros(n, dtype=np.int32))
-        self._call(lib.dem_get_atoms, n, _dptr(a["x"]), _dptr(a["v"]), _dptr(a["omega"]),
-                   _dptr(a["radius"]), _dptr(a["mass"]), _iptr(a["type"]), _lptr(a["id"]),
-                   _iptr(a["tag"]))
+        with self._lock:  # no step or insertion between the count and the copy
+            n = self.get_natoms()
+            a = {k: np.zeros((n, 3)) for k in ("x", "v", "omega")}
+            a.update(radius=np.zeros(n), mass=np.zeros(n), type=np.zeros(n, dtype=np.int32),
+                     id=np.zeros(n, dtype=np.int64), tag=np.zeros(n, dtype=np.int32))
+            self._call(lib.dem_get_atoms, n, _dptr(a["x"]), _dptr(a["v"]), _dptr(a["omega"]),
+                       _dptr(a["radius"]), _dptr(a["mass"]), _iptr(a["type"]), _lptr(a["id"]),
+                       _iptr(a["tag"]))
         return a
 
     def extract_variable(self, name: str) -> float:
