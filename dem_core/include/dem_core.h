@@ -72,6 +72,10 @@ int dem_insert_mesh(dem_sim* sim, int mesh, int n_radii, const double* radii,
                     const double* fractions, int mass_fractions, double total_mass,
                     int64_t total_count, int type, int tag, const double* v, uint64_t seed,
                     int64_t* out_inserted);
+/* What the last insertion asked for and placed; capacity: about how many particles of its
+ * PSD the region holds; stopped: 1 if a size class was given up because the region was full. */
+int dem_insert_get_report(const dem_sim* sim, int64_t* requested, int64_t* inserted,
+                          double* inserted_mass, double* capacity, int* stopped);
 
 int dem_add_mesh(dem_sim* sim, int64_t n_vertices, const double* vertices,
                  int64_t n_triangles, const int* triangles, int type, int* out_mesh);

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <memory>
 #include <new>
+#include <sstream>
 #include <string>
 
 #include "dem_core.h"
@@ -19,6 +20,7 @@ struct dem_sim {
   // GIL, released): 0 = idle, 1 = inside a call, 2 = being destroyed. An overlapping call is
   // refused instead of racing on the state.
   std::atomic<int> busy{0};
+  dem::InsertReport last_insert;  // of the last dem_insert_box / dem_insert_mesh
 };
 
 namespace {
@@ -127,8 +129,16 @@ int dem_create(double dt, const double* gravity, const double* lo, const double*
     std::array<bool, 3> per{false, false, false};
     if (periodic)
       for (int k = 0; k < 3; ++k) per[k] = periodic[k] != 0;
+    const dem::Vec3 lo3 = vec(lo, "lo"), hi3 = vec(hi, "hi");
+    for (int k = 0; k < 3; ++k)
+      if (std::isfinite(lo3[k]) && std::isfinite(hi3[k]) && !std::isfinite(hi3[k] - lo3[k])) {
+        std::ostringstream s;
+        s << "domain cannot be gridded: hi - lo along axis " << k << " overflows to inf (lo = "
+          << lo3[k] << ", hi = " << hi3[k] << "); the domain's lengths must be finite";
+        throw dem::argument_error(s.str());
+      }
     auto h = std::make_unique<dem_sim>();
-    h->sim = std::make_unique<dem::Simulation>(dt, vec(gravity, "gravity"), vec(lo, "lo"), vec(hi, "hi"), per, threads);
+    h->sim = std::make_unique<dem::Simulation>(dt, vec(gravity, "gravity"), lo3, hi3, per, threads);
     *out = h.release();
     g_create_error.clear();
     return DEM_OK;
@@ -212,8 +222,10 @@ int dem_insert_box(dem_sim* h, const double* lo, const double* hi, int n_radii, 
                    int64_t* out_inserted) {
   return guarded(h, [&](dem::Simulation& s) {
     need(out_inserted, "out_inserted");
-    *out_inserted = s.insert_box(vec(lo, "lo"), vec(hi, "hi"),
-                                 insert_request(n_radii, radii, fractions, mass_fractions, total_mass, total_count, type, tag, v, seed));
+    h->last_insert = dem::InsertReport{};
+    h->last_insert = s.insert_box(vec(lo, "lo"), vec(hi, "hi"),
+                                  insert_request(n_radii, radii, fractions, mass_fractions, total_mass, total_count, type, tag, v, seed));
+    *out_inserted = h->last_insert.inserted;
   });
 }
 
@@ -222,7 +234,21 @@ int dem_insert_mesh(dem_sim* h, int mesh, int n_radii, const double* radii, cons
                     const double* v, uint64_t seed, int64_t* out_inserted) {
   return guarded(h, [&](dem::Simulation& s) {
     need(out_inserted, "out_inserted");
-    *out_inserted = s.insert_mesh(mesh, insert_request(n_radii, radii, fractions, mass_fractions, total_mass, total_count, type, tag, v, seed));
+    h->last_insert = dem::InsertReport{};
+    h->last_insert = s.insert_mesh(mesh, insert_request(n_radii, radii, fractions, mass_fractions, total_mass, total_count, type, tag, v, seed));
+    *out_inserted = h->last_insert.inserted;
+  });
+}
+
+int dem_insert_get_report(const dem_sim* h, int64_t* requested, int64_t* inserted,
+                          double* inserted_mass, double* capacity, int* stopped) {
+  return guarded(h, [&](const dem::Simulation&) {
+    const dem::InsertReport& r = h->last_insert;
+    if (requested) *requested = r.requested;
+    if (inserted) *inserted = r.inserted;
+    if (inserted_mass) *inserted_mass = r.inserted_mass;
+    if (capacity) *capacity = r.capacity;
+    if (stopped) *stopped = r.stopped ? 1 : 0;
   });
 }
 

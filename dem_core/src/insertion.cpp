@@ -4,7 +4,9 @@
 // Fractions are mass fractions by default (LIGGGHTS' particledistribution/discrete), or number
 // fractions. The counts per radius are rounded from the requested total; each particle is
 // tried at uniform random positions (seeded, so the same request gives the same packing),
-// largest first, until it fits or the attempts run out; the number inserted is returned.
+// largest first, until it fits or the attempts run out. A size class whose particles keep
+// failing is given up (the region is full for that size), so an insertion asked for far more
+// than fits ends in bounded time; the report says what was asked and what was placed.
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -43,21 +45,29 @@ bool inside_mesh(const Mesh& m, const Vec3& x) {
   return crossings % 2 == 1;
 }
 
+// Volume enclosed by a closed triangle mesh (divergence theorem; either orientation).
+double enclosed_volume(const Mesh& m) {
+  double six_v = 0.0;
+  for (const auto& t : m.triangles)
+    six_v += m.vertices.col(t[0]).dot(m.vertices.col(t[1]).cross(m.vertices.col(t[2])));
+  return std::fabs(six_v) / 6.0;
+}
+
 struct HashGrid {
   double h;
   std::unordered_map<int64_t, std::vector<int>> cells;
   int64_t key(int i, int j, int k) const {
     return (static_cast<int64_t>(i) * 73856093) ^ (static_cast<int64_t>(j) * 19349663) ^ (static_cast<int64_t>(k) * 83492791);
   }
-  std::array<int, 3> coords(const Vec3& x) const {
-    return {static_cast<int>(std::floor(x[0] / h)), static_cast<int>(std::floor(x[1] / h)), static_cast<int>(std::floor(x[2] / h))};
-  }
+  // clamped before the conversion (a box a billion radii long is no int overflow)
+  static int cell(double f) { return static_cast<int>(std::clamp(std::floor(f), -1e9, 1e9)); }
+  std::array<int, 3> coords(const Vec3& x) const { return {cell(x[0] / h), cell(x[1] / h), cell(x[2] / h)}; }
 };
 
 }  // namespace
 
-std::vector<int64_t> Simulation::insert(const InsertRequest& req, const Vec3& lo, const Vec3& hi,
-                                        int inside) {
+InsertReport Simulation::insert(const InsertRequest& req, const Vec3& lo, const Vec3& hi,
+                                int inside) {
   materials_.check_type(req.type, "type");
   const size_t nr = req.radii.size();
   if (nr == 0 || req.fractions.size() != nr)
@@ -75,6 +85,8 @@ std::vector<int64_t> Simulation::insert(const InsertRequest& req, const Vec3& lo
     throw argument_error("fractions sum to " + std::to_string(sum) + "; they must sum to 1");
   if (!(req.total_mass > 0.0) && req.total_count <= 0)
     throw argument_error("give a total_mass > 0 kg or a total_count > 0");
+  if (req.total_mass > 0.0 && !std::isfinite(req.total_mass))
+    throw argument_error("total_mass = " + std::to_string(req.total_mass) + " kg is invalid: must be a finite mass > 0 kg");
   if (!finite3(req.velocity)) throw argument_error("insertion velocity must be finite");
 
   const double rho = materials_.material(req.type).density;
@@ -91,9 +103,21 @@ std::vector<int64_t> Simulation::insert(const InsertRequest& req, const Vec3& lo
   double mean_mass = 0.0;
   for (size_t k = 0; k < nr; ++k) mean_mass += numfrac[k] * pmass[k];
   const double total = req.total_mass > 0.0 ? req.total_mass / mean_mass : static_cast<double>(req.total_count);
+  if (!(total <= 0x1.0p53)) {  // counts are exact integers up to 2^53; far beyond any region
+    std::ostringstream s;
+    s << "total_mass = " << req.total_mass << " kg asks for " << total
+      << " particles (mean particle mass " << mean_mass << " kg); at most 2^53 can be asked for";
+    throw argument_error(s.str());
+  }
   std::vector<std::pair<double, int64_t>> classes;  // (radius, count), largest first
   for (size_t k = 0; k < nr; ++k) classes.emplace_back(req.radii[k], static_cast<int64_t>(std::llround(total * numfrac[k])));
   std::sort(classes.begin(), classes.end(), [](auto& a, auto& b) { return a.first > b.first; });
+  InsertReport report;
+  double mean_volume = 0.0;
+  for (size_t k = 0; k < nr; ++k) mean_volume += numfrac[k] * pmass[k] / rho;
+  const double region = inside >= 0 ? enclosed_volume(meshes_[inside]) : (hi - lo).prod();
+  report.capacity = kPackingLimit * region / mean_volume;
+  for (const auto& cls : classes) report.requested += cls.second;
 
   double rmax = 0.0;
   for (double r : req.radii) rmax = std::max(rmax, r);
@@ -143,11 +167,16 @@ std::vector<int64_t> Simulation::insert(const InsertRequest& req, const Vec3& lo
   };
 
   std::mt19937_64 gen(req.seed);
-  const int attempts = 2000;
   for (const auto& cls : classes) {
     const double r = cls.first;
+    int failures = 0;  // consecutive particles of this class that found no place
     for (int64_t n = 0; n < cls.second; ++n) {
-      for (int a = 0; a < attempts; ++a) {
+      if (failures >= kMaxConsecutiveFailures) {
+        report.stopped = true;
+        break;
+      }
+      ++failures;
+      for (int a = 0; a < kAttemptsPerParticle; ++a) {
         Vec3 x;
         for (int k = 0; k < 3; ++k) {
           const double span = hi[k] - lo[k] - 2.0 * r;
@@ -158,6 +187,7 @@ std::vector<int64_t> Simulation::insert(const InsertRequest& req, const Vec3& lo
         xs.push_back(x);
         rs.push_back(r);
         add_to_grid(static_cast<int>(xs.size()) - 1);
+        failures = 0;
         break;
       }
     }
@@ -172,21 +202,24 @@ std::vector<int64_t> Simulation::insert(const InsertRequest& req, const Vec3& lo
     }
     radius[k] = rs[existing + k];
   }
-  return add_particles(added, flat.data(), radius.data(), types.data(), vel.data(), nullptr, tags.data());
+  add_particles(added, flat.data(), radius.data(), types.data(), vel.data(), nullptr, tags.data());
+  report.inserted = added;
+  for (int64_t k = 0; k < added; ++k) report.inserted_mass += rho * 4.0 / 3.0 * kPi * std::pow(radius[k], 3);
+  return report;
 }
 
-int64_t Simulation::insert_box(const Vec3& lo, const Vec3& hi, const InsertRequest& req) {
+InsertReport Simulation::insert_box(const Vec3& lo, const Vec3& hi, const InsertRequest& req) {
   if (!finite3(lo) || !finite3(hi) || !((hi - lo).array() > 0.0).all())
     throw argument_error("insertion box needs lo < hi on every axis, got " + vec_str(lo) + ", " + vec_str(hi));
-  return static_cast<int64_t>(insert(req, lo, hi, -1).size());
+  return insert(req, lo, hi, -1);
 }
 
-int64_t Simulation::insert_mesh(int mesh, const InsertRequest& req) {
+InsertReport Simulation::insert_mesh(int mesh, const InsertRequest& req) {
   check_mesh(mesh, "mesh");
   const Mesh& m = meshes_[mesh];
   if (m.is_plane) throw argument_error("mesh " + std::to_string(mesh) + " is a plane; insertion needs a closed triangle mesh");
   const Vec3 lo = m.vertices.rowwise().minCoeff(), hi = m.vertices.rowwise().maxCoeff();
-  return static_cast<int64_t>(insert(req, lo, hi, mesh).size());
+  return insert(req, lo, hi, mesh);
 }
 
 }  // namespace dem

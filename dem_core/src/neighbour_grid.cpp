@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "error.h"
 #include "mesh.h"
@@ -12,20 +13,39 @@ namespace dem {
 
 void CellGrid::setup(const Vec3& lo, const Vec3& hi, const std::array<bool, 3>& periodic,
                      double cell_size) {
+  static const char* kAxis[3] = {"x", "y", "z"};
+  for (int k = 0; k < 3; ++k) {
+    const double len = hi[k] - lo[k];
+    if (!(std::isfinite(len) && len > 0.0)) {
+      std::ostringstream s;
+      s << "domain cannot be gridded: its length along " << kAxis[k] << " is " << len
+        << " m (hi - lo must be finite and > 0)";
+      throw argument_error(s.str());
+    }
+  }
+  if (!(std::isfinite(cell_size) && cell_size > 0.0)) {
+    std::ostringstream s;
+    s << "domain cannot be gridded: the cell size 2 r_min + skin = " << cell_size
+      << " m must be finite and > 0";
+    throw argument_error(s.str());
+  }
   lo_ = lo;
   len_ = hi - lo;
   periodic_ = periodic;
-  // Keep the grid within memory: grow the cell until there are at most 16 M cells.
+  // Keep the grid within memory: grow the cell until there are at most kMaxCells cells. The
+  // count is a product of three axis counts, so it is taken in floating point: in 64-bit
+  // integers it wraps for a domain some 2^21 cells long on every axis.
+  const double max_cells = static_cast<double>(kMaxCells);
+  auto cells_for = [&](double h) {
+    double total = 1.0;
+    for (int k = 0; k < 3; ++k) total *= std::max(1.0, std::floor(len_[k] / h));
+    return total;
+  };
   double h = cell_size;
-  for (;;) {
-    int64_t total = 1;
-    for (int k = 0; k < 3; ++k) total *= std::max<int64_t>(1, static_cast<int64_t>(len_[k] / h));
-    if (total <= (int64_t(1) << 24)) break;
-    h *= 1.25;
-  }
+  while (cells_for(h) > max_cells) h *= 1.25;
   cell_size_ = h;
   for (int k = 0; k < 3; ++k) {
-    n_[k] = std::max(1, static_cast<int>(len_[k] / h));
+    n_[k] = static_cast<int>(std::max(1.0, std::floor(len_[k] / h)));  // <= kMaxCells
     h_[k] = len_[k] / n_[k];
   }
 }
@@ -33,14 +53,14 @@ void CellGrid::setup(const Vec3& lo, const Vec3& hi, const std::array<bool, 3>& 
 std::array<int, 3> CellGrid::coords(const Vec3& x) const {
   std::array<int, 3> c;
   for (int k = 0; k < 3; ++k) {
-    int i = static_cast<int>(std::floor((x[k] - lo_[k]) / h_[k]));
-    if (periodic_[k]) {
-      i %= n_[k];
+    const double f = std::floor((x[k] - lo_[k]) / h_[k]);
+    if (periodic_[k]) {  // wrapped positions: f is within a cell of [0, n)
+      int i = static_cast<int>(std::clamp(f, -1.0 * n_[k], 2.0 * n_[k])) % n_[k];
       if (i < 0) i += n_[k];
-    } else {
-      i = std::clamp(i, 0, n_[k] - 1);
+      c[k] = i;
+    } else {  // clamped before the conversion, so a far-away point is no int overflow
+      c[k] = static_cast<int>(std::clamp(f, 0.0, n_[k] - 1.0));
     }
-    c[k] = i;
   }
   return c;
 }
@@ -119,9 +139,13 @@ void build_pairs(const CellGrid& grid, const Particles& p, const CellIndex& cell
         const double ri = p.radius[i];
         const std::array<int, 3> c = grid.coords(xi);
         const Vec3& h = grid.size();
-        grid.axis_range(0, c[0], static_cast<int>(std::ceil((2 * ri + skin) / h[0])), ax);
-        grid.axis_range(1, c[1], static_cast<int>(std::ceil((2 * ri + skin) / h[1])), ay);
-        grid.axis_range(2, c[2], static_cast<int>(std::ceil((2 * ri + skin) / h[2])), az);
+        // reach in cells, at most the axis (a radius spread of 1e9 would overflow an int)
+        auto reach = [&](int k) {
+          return static_cast<int>(std::min<double>(grid.dims()[k], std::ceil((2 * ri + skin) / h[k])));
+        };
+        grid.axis_range(0, c[0], reach(0), ax);
+        grid.axis_range(1, c[1], reach(1), ay);
+        grid.axis_range(2, c[2], reach(2), az);
         const size_t first = out.size();
         for (int cz : az)
           for (int cy : ay)
@@ -179,8 +203,9 @@ void bin_triangles(const CellGrid& grid, const std::vector<std::array<Vec3, 3>>&
       const double a = (lo[k] - grid.lo()[k]) / h[k], b = (hi[k] - grid.lo()[k]) / h[k];
       const int n = grid.dims()[k];
       if (!grid.periodic()[k] && (b < 0 || a >= n)) outside = true;
-      c0[k] = std::clamp(static_cast<int>(std::floor(a)), 0, n - 1);
-      c1[k] = std::clamp(static_cast<int>(std::floor(b)), 0, n - 1);
+      // clamped before the conversion: a triangle far outside the domain is no int overflow
+      c0[k] = static_cast<int>(std::clamp(std::floor(a), 0.0, n - 1.0));
+      c1[k] = static_cast<int>(std::clamp(std::floor(b), 0.0, n - 1.0));
       if (grid.periodic()[k] && b - a >= n - 1) { c0[k] = 0; c1[k] = n - 1; }
     }
     if (outside) continue;

@@ -19,6 +19,9 @@ namespace dem {
 
 class CellGrid {
  public:
+  static constexpr int64_t kMaxCells = int64_t(1) << 24;  // cells grow until there are no more
+  // Throws dem::Error (argument) when the domain cannot be gridded: a non-finite length or
+  // cell size.
   void setup(const Vec3& lo, const Vec3& hi, const std::array<bool, 3>& periodic,
              double cell_size);
   std::array<int, 3> coords(const Vec3& x) const;

@@ -13,6 +13,7 @@
 
 #include "air_drag.h"
 #include "contact_law.h"
+#include "insertion.h"
 #include "kinematics.h"
 #include "materials.h"
 #include "mesh.h"
@@ -52,8 +53,8 @@ class Simulation {
   std::vector<int64_t> add_particles(int64_t n, const double* x, const double* radius,
                                      const int* type, const double* v, const double* omega,
                                      const int* tag);
-  int64_t insert_box(const Vec3& lo, const Vec3& hi, const InsertRequest& req);
-  int64_t insert_mesh(int mesh, const InsertRequest& req);
+  InsertReport insert_box(const Vec3& lo, const Vec3& hi, const InsertRequest& req);
+  InsertReport insert_mesh(int mesh, const InsertRequest& req);
   int add_mesh(int64_t nv, const double* vertices, int64_t nt, const int* triangles, int type);
   int add_plane(const Vec3& point, const Vec3& normal, int type);
   void set_motion(int mesh, const Motion& m);
@@ -92,8 +93,8 @@ class Simulation {
   void wall_contacts(int i, Vec3& force, Vec3& torque, Vec3& roll, double& capacity,
                      Vec3& w_ref);
   void update_walls();
-  std::vector<int64_t> insert(const InsertRequest& req, const Vec3& lo, const Vec3& hi,
-                              int inside_mesh);
+  InsertReport insert(const InsertRequest& req, const Vec3& lo, const Vec3& hi,
+                      int inside_mesh);
 
   // configuration
   double dt_;

@@ -4,7 +4,10 @@
 """
 from afrlift.dem.materials import Material
 from afrlift.dem.motion import Arc, BeltMotion, BeltPath, Line, Rotation, Translation
-from afrlift.dem.simulation import DemArgumentError, DemBlowUpError, DemError, Simulation
+from afrlift.dem.simulation import (DemArgumentError, DemBlowUpError, DemError,
+                                    DemInsertionError, DemInsertionShortfall, InsertionReport,
+                                    Simulation)
 
 __all__ = ["Simulation", "Material", "Translation", "Rotation", "BeltPath", "Line", "Arc",
-           "BeltMotion", "DemError", "DemArgumentError", "DemBlowUpError"]
+           "BeltMotion", "DemError", "DemArgumentError", "DemBlowUpError", "DemInsertionError",
+           "DemInsertionShortfall", "InsertionReport"]

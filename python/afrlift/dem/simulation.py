@@ -11,8 +11,12 @@ without it a second thread could add particles during a step, or free the handle
 """
 from __future__ import annotations
 
+import math
+import numbers
 import os
 import threading
+import warnings
+from dataclasses import dataclass
 from typing import Optional, Sequence, Union
 
 import numpy as np
@@ -40,6 +44,38 @@ class DemArgumentError(DemError, ValueError):
 class DemBlowUpError(DemError):
     """The run blew up (NaN, runaway speed) or lost a particle out of the domain."""
 
+
+class DemInsertionShortfall(UserWarning):
+    """An insertion placed fewer particles than it was asked for (the region was full)."""
+
+
+class DemInsertionError(DemError, ValueError):
+    """An insertion with ``shortfall="raise"`` placed fewer particles than it was asked for;
+    the particles it placed stay in the simulation."""
+
+
+@dataclass(frozen=True)
+class InsertionReport:
+    """What one insertion asked for and placed.
+
+    requested, inserted: particle counts; inserted_mass [kg]; capacity: about how many
+    particles of the size distribution the region holds at the random-sequential-packing
+    limit; stopped: a size class was given up because the region was full for it.
+    """
+
+    requested: int
+    inserted: int
+    inserted_mass: float
+    capacity: float
+    stopped: bool
+
+    def message(self, what: str) -> str:
+        return (f"{what} placed {self.inserted} of the {self.requested} particles asked for "
+                f"({self.inserted_mass:.6g} kg); the region holds about {self.capacity:.0f} "
+                f"particles of this size distribution at the random-packing limit")
+
+
+_SHORTFALL = ("warn", "raise", "ignore")
 
 _ERRORS = {lib.DEM_ERR_ARGUMENT: DemArgumentError, lib.DEM_ERR_BLOWUP: DemBlowUpError,
            lib.DEM_ERR_LOST: DemBlowUpError}
@@ -84,6 +120,36 @@ def _per_particle(value, name: str, n: int, dtype) -> np.ndarray:
             raise ValueError(f"{name} must fit in 32-bit integers")
         a = a.astype(np.int32)
     return np.ascontiguousarray(a)
+
+
+def _real(value, name: str) -> float:
+    """A real number (Python or numpy scalar, not a bool) as a float."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} = {value!r} is invalid: must be a real number, got "
+                         f"{type(value).__name__}")
+    return float(value)
+
+
+def _integer(value, name: str) -> int:
+    """An integer (Python or numpy scalar, not a bool) as an int."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"{name} = {value!r} is invalid: must be an integer, got "
+                         f"{type(value).__name__}")
+    return int(value)
+
+
+def _int32(value, name: str) -> int:
+    v = _integer(value, name)
+    if not -2 ** 31 <= v < 2 ** 31:
+        raise ValueError(f"{name} = {v} is invalid: must fit in a 32-bit integer")
+    return v
+
+
+def _uint64(value, name: str) -> int:
+    v = _integer(value, name)
+    if not 0 <= v < 2 ** 64:
+        raise ValueError(f"{name} = {v} is invalid: must be an integer in 0..2^64-1")
+    return v
 
 
 # ffi.from_buffer keeps the array alive for as long as the pointer is used, so a temporary
@@ -153,6 +219,7 @@ class Simulation:
         self._n_meshes = 0
         self._n_belts = 0
         self._n_sinks = 0
+        self.last_insertion: Optional[InsertionReport] = None
         self.dt = float(dt)
         self.domain = (lo, hi)
         if skin is not None:
@@ -256,7 +323,8 @@ class Simulation:
                    _dptr(ws), _iptr(tg), _lptr(ids))
         return ids
 
-    def _insert_args(self, radii, fractions, mass, count, mass_fractions, material, tag, v, seed):
+    def _insert_args(self, radii, fractions, mass, count, mass_fractions, material, tag, v, seed,
+                     shortfall):
         radii = np.ascontiguousarray(np.atleast_1d(np.asarray(radii, dtype=float)))
         fractions = np.ascontiguousarray(np.atleast_1d(np.asarray(fractions, dtype=float)))
         if radii.shape != fractions.shape or radii.ndim != 1:
@@ -264,32 +332,61 @@ class Simulation:
                              f"and {fractions.shape}")
         if (mass is None) == (count is None):
             raise ValueError("give exactly one of mass [kg] or count")
+        if mass is not None:
+            mass = _real(mass, "mass")
+            if not (math.isfinite(mass) and mass > 0):
+                raise ValueError(f"mass = {mass!r} kg is invalid: must be a finite mass > 0 kg")
+        if count is not None:
+            count = _integer(count, "count")
+            if not 0 < count < 2 ** 63:
+                raise ValueError(f"count = {count!r} is invalid: must be an integer in 1..2^63-1")
+        if shortfall not in _SHORTFALL:
+            raise ValueError(f"shortfall = {shortfall!r} is invalid: allowed {_SHORTFALL}")
         vel = None if v is None else _vec3(v, "v")
         return (len(radii), _dptr(radii), _dptr(fractions), int(bool(mass_fractions)),
-                float(mass or 0.0), int(count or 0), int(material), int(tag), _dptr(vel),
-                int(seed)), (radii, fractions, vel)
+                float(mass or 0.0), int(count or 0), _int32(material, "material"),
+                _int32(tag, "tag"), _dptr(vel), _uint64(seed, "seed")), (radii, fractions, vel)
+
+    def _insertion_report(self, what: str, shortfall: str) -> int:
+        req, ins, stopped = ffi.new("int64_t *"), ffi.new("int64_t *"), ffi.new("int *")
+        mass, cap = ffi.new("double *"), ffi.new("double *")
+        self._call(lib.dem_insert_get_report, req, ins, mass, cap, stopped)
+        self.last_insertion = InsertionReport(int(req[0]), int(ins[0]), float(mass[0]),
+                                              float(cap[0]), bool(stopped[0]))
+        r = self.last_insertion
+        if r.inserted < r.requested and shortfall != "ignore":
+            if shortfall == "raise":
+                raise DemInsertionError(lib.DEM_ERR_ARGUMENT, r.message(what))
+            warnings.warn(r.message(what), DemInsertionShortfall, stacklevel=3)
+        return r.inserted
 
     def insert_box(self, lo, hi, radii, fractions, material: int, mass: Optional[float] = None,
                    count: Optional[int] = None, mass_fractions: bool = True, tag: int = 0,
-                   seed: int = 0, v=None) -> int:
+                   seed: int = 0, v=None, shortfall: str = "warn") -> int:
         """Inserts particles by a size distribution at random non-overlapping places in the
-        box (lo, hi); returns how many were inserted (fewer if the box is full)."""
-        args, keep = self._insert_args(radii, fractions, mass, count, mass_fractions, material,
-                                       tag, v, seed)
-        lo3, hi3 = _vec3(lo, "lo"), _vec3(hi, "hi")
-        out = ffi.new("int64_t *")
-        self._call(lib.dem_insert_box, _dptr(lo3), _dptr(hi3), *args, out)
-        return int(out[0])
+        box (lo, hi); returns how many were inserted. A region too full for a size class gives
+        that class up after a bounded number of failed particles; if fewer particles were
+        placed than asked for, ``shortfall`` says what happens: "warn"
+        (``DemInsertionShortfall``), "raise" (``DemInsertionError``) or "ignore". The numbers
+        are in ``last_insertion`` (:class:`InsertionReport`) either way."""
+        with self._lock:
+            args, keep = self._insert_args(radii, fractions, mass, count, mass_fractions,
+                                           material, tag, v, seed, shortfall)
+            lo3, hi3 = _vec3(lo, "lo"), _vec3(hi, "hi")
+            out = ffi.new("int64_t *")
+            self._call(lib.dem_insert_box, _dptr(lo3), _dptr(hi3), *args, out)
+            return self._insertion_report("insert_box", shortfall)
 
     def insert_mesh(self, mesh: int, radii, fractions, material: int, mass: Optional[float] = None,
                     count: Optional[int] = None, mass_fractions: bool = True, tag: int = 0,
-                    seed: int = 0, v=None) -> int:
+                    seed: int = 0, v=None, shortfall: str = "warn") -> int:
         """As ``insert_box``, inside the closed triangle mesh ``mesh``."""
-        args, keep = self._insert_args(radii, fractions, mass, count, mass_fractions, material,
-                                       tag, v, seed)
-        out = ffi.new("int64_t *")
-        self._call(lib.dem_insert_mesh, int(mesh), *args, out)
-        return int(out[0])
+        with self._lock:
+            args, keep = self._insert_args(radii, fractions, mass, count, mass_fractions,
+                                           material, tag, v, seed, shortfall)
+            out = ffi.new("int64_t *")
+            self._call(lib.dem_insert_mesh, _int32(mesh, "mesh"), *args, out)
+            return self._insertion_report("insert_mesh", shortfall)
 
     # ---- walls --------------------------------------------------------------------------
     def add_mesh(self, vertices, triangles, material: int, motion=None) -> int:
