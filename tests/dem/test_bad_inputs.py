@@ -1,5 +1,6 @@
 """Bad input raises an exception naming what is wrong; it never takes the interpreter down."""
 import math
+import re
 
 import numpy as np
 import pytest
@@ -116,8 +117,9 @@ def test_fuzzed_meshes_and_motions_raise_or_work(verts, tris, vel):
         sim.set_motion(mesh, Translation(vel))
         sim.add_particles([[0.5, 0.5, 0.5]], 0.01, t)
         sim.step(3)
-    except (ValueError, RuntimeError):
-        pass
+    except (ValueError, RuntimeError) as e:
+        # the message names the argument at fault
+        assert re.search(r"\b(n_)?(vertices|triangles)\b|Translation\.velocity", str(e)), str(e)
     sim.close()
 
 
@@ -127,6 +129,8 @@ def test_fuzzed_meshes_and_motions_raise_or_work(verts, tris, vel):
 def test_fuzzed_construction_raises_or_builds(dt, lo, hi, threads):
     try:
         sim = Simulation(dt=dt, domain=(lo, hi), threads=threads)
-    except (ValueError, RuntimeError):
+    except (ValueError, RuntimeError) as e:
+        # the message names the argument at fault
+        assert re.search(r"^(dt|domain|threads)\b", str(e)), str(e)
         return
     sim.close()

@@ -120,3 +120,53 @@ def test_insertion_seed_must_be_an_unsigned_64_bit_integer():
     with pytest.raises(ValueError, match=r"seed = -1 is invalid"):
         sim.insert_box((0, 0, 0), (0.1, 0.1, 0.1), [0.01], [1.0], t, count=1, seed=-1)
     sim.close()
+
+
+# ---- smaller inputs -------------------------------------------------------------------------
+def test_int64_triangle_index_is_not_wrapped_to_int32():
+    sim, t = _box_sim()
+    tri = np.array([[0, 1, 2 ** 32 + 2]], dtype=np.int64)  # 2**32 + 2 wrapped to 2 before
+    with pytest.raises(ValueError, match=r"triangles\[0\] refers to vertex 4294967298; allowed 0..2"):
+        sim.add_mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], tri, t)
+    tri[0, 2] -= 2 ** 32
+    assert sim.add_mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], tri, t) == 0
+    sim.close()
+
+
+@pytest.mark.parametrize("name", ["young", "poisson", "density", "restitution", "friction",
+                                  "rolling_friction", "cohesion"])
+@pytest.mark.parametrize("value", [True, False, np.bool_(True), "0.3", None])
+def test_material_refuses_booleans_and_non_numbers_by_name(name, value):
+    kwargs = dict(young=5e6, poisson=0.3, density=700.0)
+    kwargs[name] = value
+    with pytest.raises(ValueError, match=rf"Material\.{name} = .* is invalid: must be a real number"):
+        Material(**kwargs)
+
+
+def test_material_accepts_numpy_scalars_as_floats():
+    m = Material(young=np.float32(5e6), poisson=np.float64(0.3), density=np.int64(700),
+                 restitution=np.float32(0.5), friction=np.int32(0))
+    assert m == Material(young=5e6, poisson=0.3, density=700.0, restitution=0.5, friction=0.0)
+    assert all(type(getattr(m, k)) is float for k in ("young", "poisson", "density", "friction"))
+    with Simulation(dt=1e-5) as sim:
+        assert sim.add_material(m) == 0
+
+
+@pytest.mark.parametrize("call, pattern", [
+    (lambda s, t: s.step(True), r"n must be a non-negative integer"),
+    (lambda s, t: s.step(2 ** 63), r"n must be a non-negative integer"),
+    (lambda s, t: s.set_belt_speed(True, 1.0), r"belt = True is invalid"),
+    (lambda s, t: s.add_plane((0, 0, 0), (0, 0, 1), 2 ** 40), r"material = 1099511627776 is invalid"),
+    (lambda s, t: s.set_pair(t, t, restitution="0.5"), r"restitution = '0.5' is invalid"),
+    (lambda s, t: s.sink_masses(-1), r"sink = -1 is not a sink"),
+])
+def test_ids_and_numbers_of_the_wrong_kind_are_refused_by_name(call, pattern):
+    sim, t = _box_sim()
+    with pytest.raises(ValueError, match=pattern):
+        call(sim, t)
+    sim.close()
+
+
+def test_periodic_that_is_not_three_flags_is_refused_by_name():
+    with pytest.raises(ValueError, match=r"periodic must have 3 entries"):
+        Simulation(dt=1e-5, periodic=5)

@@ -2,7 +2,10 @@
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
+
+import numpy as np
 
 ROLLING_MODELS = ("cdt", "epsd2")
 
@@ -29,6 +32,14 @@ class Material:
     cohesion: float = 0.0
 
     def __post_init__(self) -> None:
+        numeric = ("young", "poisson", "density", "restitution", "friction", "rolling_friction",
+                   "cohesion")
+        for name in numeric:  # numbers first (Python or numpy scalars; a bool is no number)
+            value = getattr(self, name)
+            if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+                raise ValueError(f"Material.{name} = {value!r} is invalid: must be a real "
+                                 f"number, got {type(value).__name__}")
+            object.__setattr__(self, name, float(value))
         checks = {
             "young": (self.young > 0, "> 0 Pa"),
             "poisson": (-1 < self.poisson < 0.5, "in (-1, 0.5)"),
@@ -40,8 +51,8 @@ class Material:
         }
         for name, (ok, allowed) in checks.items():
             value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or not ok:
+            if not math.isfinite(value) or not ok:
                 raise ValueError(f"Material.{name} = {value!r} is invalid: must be {allowed}")
-        if self.rolling_model not in ROLLING_MODELS:
+        if not isinstance(self.rolling_model, str) or self.rolling_model not in ROLLING_MODELS:
             raise ValueError(f"Material.rolling_model = {self.rolling_model!r} is invalid: "
                              f"allowed {ROLLING_MODELS}")

@@ -205,13 +205,16 @@ class Simulation:
         except (TypeError, ValueError):
             raise ValueError(f"domain must be a pair (lo, hi) of 3-vectors, got {domain!r}") from None
         lo, hi = _vec3(lo, "domain lo"), _vec3(hi, "domain hi")
-        per = np.ascontiguousarray([int(bool(p)) for p in periodic], dtype=np.int32)
+        try:
+            per = np.ascontiguousarray([int(bool(p)) for p in periodic], dtype=np.int32)
+        except TypeError:
+            raise ValueError(f"periodic must have 3 entries, got {periodic!r}") from None
         if per.shape != (3,):
             raise ValueError(f"periodic must have 3 entries, got {periodic!r}")
         g = _vec3(gravity, "gravity")
         out = ffi.new("dem_sim **")
-        status = lib.dem_create(float(dt), _dptr(g), _dptr(lo), _dptr(hi), _iptr(per),
-                                int(threads), out)
+        status = lib.dem_create(_real(dt, "dt"), _dptr(g), _dptr(lo), _dptr(hi), _iptr(per),
+                                _int32(threads, "threads"), out)
         if status != lib.DEM_OK:
             raise _ERRORS.get(status, DemError)(status, ffi.string(lib.dem_last_error(ffi.NULL)).decode())
         self._h = out[0]
@@ -223,8 +226,9 @@ class Simulation:
         self.dt = float(dt)
         self.domain = (lo, hi)
         if skin is not None:
-            self._call(lib.dem_set_skin, float(skin))
-        self._call(lib.dem_set_limits, float(max_dt_fraction), float(max_speed), float(hertz_velocity))
+            self._call(lib.dem_set_skin, _real(skin, "skin"))
+        self._call(lib.dem_set_limits, _real(max_dt_fraction, "max_dt_fraction"),
+                   _real(max_speed, "max_speed"), _real(hertz_velocity, "hertz_velocity"))
 
     # ---- lifecycle ---------------------------------------------------------------------
     def close(self) -> None:
@@ -288,16 +292,17 @@ class Simulation:
                   "rolling_friction": (rolling_friction, lambda v: v >= 0, ">= 0"),
                   "cohesion": (cohesion, lambda v: v >= 0, ">= 0")}
         for name, (value, ok, allowed) in checks.items():
-            if value is not None and (not np.isfinite(value) or not ok(value)):
+            if value is not None and (not np.isfinite(_real(value, name)) or not ok(value)):
                 raise ValueError(f"set_pair {name} = {value!r} is invalid: must be {allowed}")
         keep = lambda v: -1.0 if v is None else float(v)  # noqa: E731
-        self._call(lib.dem_set_pair, int(type_a), int(type_b), keep(restitution), keep(friction),
+        self._call(lib.dem_set_pair, _int32(type_a, "type_a"), _int32(type_b, "type_b"), keep(restitution), keep(friction),
                    keep(rolling_friction), keep(cohesion))
 
     def set_air(self, density: float = 1.2, viscosity: float = 1.8e-5,
                 velocity: Sequence[float] = (0.0, 0.0, 0.0), enabled: bool = True) -> None:
         """Drag of air (Schiller-Naumann sphere drag) on every particle."""
-        self._call(lib.dem_set_air, int(bool(enabled)), float(density), float(viscosity),
+        self._call(lib.dem_set_air, int(bool(enabled)), _real(density, "air density"),
+                   _real(viscosity, "air viscosity"),
                    _dptr(_vec3(velocity, "air velocity")))
 
     # ---- particles -----------------------------------------------------------------------
@@ -396,10 +401,16 @@ class Simulation:
         tri = np.asarray(triangles)
         if tri.ndim != 2 or tri.shape[1] != 3 or not np.issubdtype(tri.dtype, np.integer):
             raise ValueError(f"triangles must be integers of shape (T, 3), got {tri.dtype} {tri.shape}")
+        # checked before the conversion to the core's int32: 2**32 + 2 must not become 2
+        bad = (tri < 0) | (tri >= vs.shape[0])
+        if bad.any():
+            k, c = (int(i) for i in np.argwhere(bad)[0])
+            raise ValueError(f"triangles[{k}] refers to vertex {int(tri[k, c])}; allowed "
+                             f"0..{vs.shape[0] - 1}")
         tri = np.ascontiguousarray(tri, dtype=np.int32)
         out = ffi.new("int *")
         self._call(lib.dem_add_mesh, vs.shape[0], _dptr(vs), tri.shape[0], _iptr(tri),
-                   int(material), out)
+                   _int32(material, "material"), out)
         mesh = int(out[0])
         self._n_meshes += 1
         if motion is not None:
@@ -410,21 +421,22 @@ class Simulation:
         """Adds an infinite static plane wall; particles live on the side ``normal`` points to."""
         out = ffi.new("int *")
         self._call(lib.dem_add_plane, _dptr(_vec3(point, "point")), _dptr(_vec3(normal, "normal")),
-                   int(material), out)
+                   _int32(material, "material"), out)
         self._n_meshes += 1
         return int(out[0])
 
     def set_motion(self, mesh: int, motion) -> None:
         """Gives a mesh a new motion from its present pose (None: it stops)."""
         if motion is None:
-            self._call(lib.dem_mesh_set_static, int(mesh))
+            self._call(lib.dem_mesh_set_static, _int32(mesh, "mesh"))
         elif isinstance(motion, Translation):
-            self._call(lib.dem_mesh_set_translation, int(mesh), _dptr(motion.velocity))
+            self._call(lib.dem_mesh_set_translation, _int32(mesh, "mesh"), _dptr(motion.velocity))
         elif isinstance(motion, Rotation):
-            self._call(lib.dem_mesh_set_rotation, int(mesh), _dptr(motion.origin),
-                       _dptr(motion.axis), float(motion.omega))
+            self._call(lib.dem_mesh_set_rotation, _int32(mesh, "mesh"), _dptr(motion.origin),
+                       _dptr(motion.axis), _real(motion.omega, "Rotation.omega"))
         elif isinstance(motion, BeltMotion):
-            self._call(lib.dem_mesh_set_belt, int(mesh), int(motion.belt), float(motion.s0))
+            self._call(lib.dem_mesh_set_belt, _int32(mesh, "mesh"),
+                       _int32(motion.belt, "BeltMotion.belt"), _real(motion.s0, "BeltMotion.s0"))
         else:
             raise ValueError(f"motion must be None, Translation, Rotation or BeltMotion, got "
                              f"{type(motion).__name__}")
@@ -439,29 +451,30 @@ class Simulation:
         origin, u, w = (_vec3(path.origin, "origin"), _vec3(path.u_axis, "u_axis"),
                         _vec3(path.w_axis, "w_axis"))
         self._call(lib.dem_add_belt, rows.shape[0], _dptr(rows), _dptr(origin), _dptr(u),
-                   _dptr(w), float(speed), float(acceleration), out)
+                   _dptr(w), _real(speed, "speed"), _real(acceleration, "acceleration"), out)
         self._n_belts += 1
         return int(out[0])
 
     def set_belt_speed(self, belt: int, target_speed: float) -> None:
-        self._call(lib.dem_belt_set_speed, int(belt), float(target_speed))
+        self._call(lib.dem_belt_set_speed, _int32(belt, "belt"),
+                   _real(target_speed, "target_speed"))
 
     def belt_state(self, belt: int) -> tuple[float, float]:
         """(displacement since start [m], current speed [m/s])."""
         d, s, length = ffi.new("double *"), ffi.new("double *"), ffi.new("double *")
-        self._call(lib.dem_belt_get_state, int(belt), d, s, length)
+        self._call(lib.dem_belt_get_state, _int32(belt, "belt"), d, s, length)
         return float(d[0]), float(s[0])
 
     def belt_length(self, belt: int) -> float:
         d, s, length = ffi.new("double *"), ffi.new("double *"), ffi.new("double *")
-        self._call(lib.dem_belt_get_state, int(belt), d, s, length)
+        self._call(lib.dem_belt_get_state, _int32(belt, "belt"), d, s, length)
         return float(length[0])
 
     def mesh_vertices(self, mesh: int) -> np.ndarray:
         """Current vertices (V, 3) of a mesh."""
         nv, nt = ffi.new("int64_t *"), ffi.new("int64_t *")
         with self._lock:  # the count and the copy must see the same mesh
-            self._call(lib.dem_mesh_get_counts, int(mesh), nv, nt)
+            self._call(lib.dem_mesh_get_counts, _int32(mesh, "mesh"), nv, nt)
             out = np.zeros((nv[0], 3))
             self._call(lib.dem_mesh_get_vertices, int(mesh), nv[0], _dptr(out))
         return out
@@ -478,7 +491,7 @@ class Simulation:
         """Mass [kg] removed by the sink so far, per particle tag."""
         n = ffi.new("int64_t *")
         with self._lock:  # no step between the count and the copy
-            self._call(lib.dem_sink_get_count, int(sink), n)
+            self._call(lib.dem_sink_get_count, _int32(sink, "sink"), n)
             tags = np.zeros(n[0], dtype=np.int32)
             masses = np.zeros(n[0])
             self._call(lib.dem_sink_get_masses, int(sink), n[0], _iptr(tags), _dptr(masses))
@@ -487,13 +500,13 @@ class Simulation:
     # ---- running and reading ------------------------------------------------------------------
     def step(self, n: int = 1) -> None:
         """Advances ``n`` time steps."""
-        if not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 0:
+        if not isinstance(n, (int, np.integer)) or isinstance(n, bool) or not 0 <= n < 2 ** 63:
             raise ValueError(f"n must be a non-negative integer number of steps, got {n!r}")
         self._call(lib.dem_step, int(n))
 
     def run(self, duration: float) -> None:
         """Advances by ``duration`` seconds (rounded to whole steps)."""
-        if not np.isfinite(duration) or duration < 0:
+        if not np.isfinite(_real(duration, "duration")) or duration < 0:
             raise ValueError(f"duration must be >= 0 s, got {duration!r}")
         self.step(int(round(duration / self.dt)))
 
