@@ -2,7 +2,8 @@
  *
  * One opaque handle per simulation; plain C types only. Every function returns an int status
  * (DEM_OK = 0, or one of the codes below) and never aborts: on failure the handle keeps a
- * message that dem_last_error() returns (pass NULL for errors of dem_create). Callers pass
+ * message that dem_last_error() returns (pass NULL for errors of dem_create and of the
+ * functions that take no handle). Callers pass
  * buffers with their lengths; no pointer to internal storage ever escapes.
  *
  * Calls on one handle must not overlap (the Python bridge serialises them with a lock): a call
@@ -23,7 +24,7 @@ extern "C" {
 #endif
 
 /* CDEF-BEGIN */
-#define DEM_ABI_VERSION 1
+#define DEM_ABI_VERSION 2
 
 #define DEM_OK 0
 #define DEM_ERR_ARGUMENT 1
@@ -89,6 +90,17 @@ int dem_add_belt(dem_sim* sim, int n_segments, const double* segments, const dou
                  const double* u_axis, const double* w_axis, double speed,
                  double acceleration, int* out_belt);
 int dem_mesh_set_belt(dem_sim* sim, int mesh, int belt, double s0);
+/* Points of a belt path (the segments, origin and axes of dem_add_belt) at the n arc lengths
+ * s (taken modulo the length): position, unit tangent and in-plane normal (plane normal u x w
+ * cross the tangent), each (n, 3); length gets the path's length (may be NULL). Takes no
+ * handle: errors through dem_last_error(NULL). */
+int dem_belt_path_eval(int n_segments, const double* segments, const double* origin,
+                       const double* u_axis, const double* w_axis, int64_t n, const double* s,
+                       double* position, double* tangent, double* normal, double* length);
+/* The current arc length s (unwrapped; may be NULL) and frame of the attachment point of a mesh
+ * riding a belt: where the core's belt motion has moved it. */
+int dem_mesh_get_belt_frame(const dem_sim* sim, int mesh, double* s, double* position,
+                            double* tangent, double* normal);
 int dem_belt_set_speed(dem_sim* sim, int belt, double target_speed);
 int dem_belt_get_state(const dem_sim* sim, int belt, double* displacement, double* speed,
                        double* length);
@@ -107,6 +119,10 @@ int dem_get_atoms(const dem_sim* sim, int64_t n, double* x, double* v, double* o
                   double* radius, double* mass, int* type, int64_t* id, int* tag);
 int dem_get_variable(const dem_sim* sim, const char* name, double* out);
 int dem_timestep_limits(const dem_sim* sim, double* rayleigh, double* hertz);
+/* Rayleigh and Hertz times [s] of a sphere of one material (the limits dem_step checks, for a
+ * step chosen before a simulation exists). Takes no handle: errors through dem_last_error(NULL). */
+int dem_material_timesteps(double young, double poisson, double density, double radius,
+                           double hertz_velocity, double* rayleigh, double* hertz);
 int dem_write_vtk(const dem_sim* sim, const char* particles_path, const char* meshes_path);
 /* CDEF-END */
 

@@ -11,6 +11,7 @@
 #include "dem_core.h"
 #include "error.h"
 #include "simulation.h"
+#include "timestep.h"
 #include "vtk_writer.h"
 
 struct dem_sim {
@@ -108,6 +109,32 @@ dem::InsertRequest insert_request(int n_radii, const double* radii, const double
   if (v) r.velocity = dem::Vec3(v[0], v[1], v[2]);
   r.seed = seed;
   return r;
+}
+
+// The entry points that take no handle keep their message per thread (dem_last_error(NULL)).
+template <typename F>
+int handle_free(F&& body) {
+  try {
+    body();
+    g_create_error.clear();
+    return DEM_OK;
+  } catch (const dem::Error& e) {
+    g_create_error = e.what();
+    return e.code();
+  } catch (const std::bad_alloc&) {
+    g_create_error = "out of memory";
+    return DEM_ERR_MEMORY;
+  } catch (const std::exception& e) {
+    g_create_error = std::string("internal error: ") + e.what();
+    return DEM_ERR_INTERNAL;
+  } catch (...) {
+    g_create_error = "internal error";
+    return DEM_ERR_INTERNAL;
+  }
+}
+
+void put3(double* out, int64_t k, const dem::Vec3& v) {
+  for (int d = 0; d < 3; ++d) out[3 * k + d] = v[d];
 }
 
 }  // namespace
@@ -296,11 +323,81 @@ int dem_add_belt(dem_sim* h, int n_segments, const double* segments, const doubl
                  int* out_belt) {
   return guarded(h, [&](dem::Simulation& s) {
     need(out_belt, "out_belt");
-    need(segments, "segments");
-    for (int k = 0; k < 6 * n_segments; ++k)
-      if (!std::isfinite(segments[k])) throw dem::argument_error("segments contain a non-finite number at index " + std::to_string(k));
     dem::BeltPath path(n_segments, segments, vec(origin, "origin"), vec(u_axis, "u_axis"), vec(w_axis, "w_axis"));
     *out_belt = s.add_belt(path, speed, acceleration);
+  });
+}
+
+int dem_belt_path_eval(int n_segments, const double* segments, const double* origin,
+                       const double* u_axis, const double* w_axis, int64_t n, const double* s,
+                       double* position, double* tangent, double* normal, double* length) {
+  return handle_free([&] {
+    const dem::BeltPath path(n_segments, segments, vec(origin, "origin"), vec(u_axis, "u_axis"),
+                             vec(w_axis, "w_axis"));
+    if (length) *length = path.length();
+    if (n < 0) throw dem::argument_error("n = " + std::to_string(n) + " is invalid: must be >= 0");
+    if (n == 0) return;
+    need(s, "s");
+    for (int64_t k = 0; k < n; ++k)
+      if (!std::isfinite(s[k])) {
+        std::ostringstream m;
+        m << "s[" << k << "] = " << s[k] << " is invalid: an arc length must be finite (m)";
+        throw dem::argument_error(m.str());
+      }
+    need(position, "position");
+    need(tangent, "tangent");
+    need(normal, "normal");
+    for (int64_t k = 0; k < n; ++k) {
+      const dem::PathPoint p = path.at(s[k]);
+      put3(position, k, p.position);
+      put3(tangent, k, p.tangent);
+      put3(normal, k, path.side(p));
+    }
+  });
+}
+
+int dem_mesh_get_belt_frame(const dem_sim* h, int mesh, double* s, double* position,
+                            double* tangent, double* normal) {
+  return guarded(h, [&](const dem::Simulation& sim) {
+    const dem::Mesh& m = sim.mesh(mesh);
+    if (m.motion.kind != dem::MotionKind::kBelt)
+      throw dem::argument_error("mesh = " + std::to_string(mesh) + " does not ride a belt (its motion is not a belt motion)");
+    need(position, "position");
+    need(tangent, "tangent");
+    need(normal, "normal");
+    const dem::Belt& b = sim.belt(m.motion.belt);
+    // the arc length pose_at() moves the mesh's attachment point to
+    const double arc = m.motion.s0 + b.displacement - m.motion.belt_d0;
+    const dem::PathPoint p = b.path.at(arc);
+    if (s) *s = arc;
+    put3(position, 0, p.position);
+    put3(tangent, 0, p.tangent);
+    put3(normal, 0, b.path.side(p));
+  });
+}
+
+int dem_material_timesteps(double young, double poisson, double density, double radius,
+                           double hertz_velocity, double* rayleigh, double* hertz) {
+  return handle_free([&] {
+    dem::Material m;
+    m.young = young;
+    m.poisson = poisson;
+    m.density = density;
+    dem::validate_material(m);
+    if (!(std::isfinite(radius) && radius > 0.0)) {
+      std::ostringstream e;
+      e << "radius = " << radius << " is invalid: must be a finite radius > 0 m";
+      throw dem::argument_error(e.str());
+    }
+    if (!(std::isfinite(hertz_velocity) && hertz_velocity > 0.0)) {
+      std::ostringstream e;
+      e << "hertz_velocity = " << hertz_velocity << " is invalid: must be > 0 m/s";
+      throw dem::argument_error(e.str());
+    }
+    need(rayleigh, "rayleigh");
+    need(hertz, "hertz");
+    *rayleigh = dem::rayleigh_time(m, radius);
+    *hertz = dem::hertz_time(m, radius, hertz_velocity);
   });
 }
 

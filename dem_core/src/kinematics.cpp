@@ -10,7 +10,16 @@ namespace dem {
 
 BeltPath::BeltPath(int n, const double* s, const Vec3& origin, const Vec3& u, const Vec3& w)
     : origin_(origin) {
-  if (n < 1) throw argument_error("belt path needs at least one segment, got " + std::to_string(n));
+  if (n < 1 || n > kMaxSegments)
+    throw argument_error("n_segments = " + std::to_string(n) + " is invalid: a belt path needs 1.." +
+                         std::to_string(kMaxSegments) + " segments");
+  if (!s) throw argument_error("segments must not be NULL");
+  for (int k = 0; k < 6 * n; ++k)
+    if (!std::isfinite(s[k]))
+      throw argument_error("belt path segment " + std::to_string(k / 6) + " holds a non-finite number (" +
+                           std::to_string(s[k]) + " at column " + std::to_string(k % 6) + ")");
+  if (!(std::isfinite(origin.sum()) && std::isfinite(u.sum()) && std::isfinite(w.sum())))
+    throw argument_error("belt path origin, u_axis and w_axis must be finite");
   if (u.norm() == 0.0 || w.norm() == 0.0 || u.cross(w).norm() < 1e-12 * u.norm() * w.norm())
     throw argument_error("belt path axes u and w must be non-zero and not parallel");
   u_ = u.normalized();
@@ -22,6 +31,11 @@ BeltPath::BeltPath(int n, const double* s, const Vec3& origin, const Vec3& u, co
   for (int k = 0; k < n; ++k) {
     const double* r = s + 6 * k;
     PathSegment g{};
+    if (r[0] != DEM_SEGMENT_LINE && r[0] != DEM_SEGMENT_ARC) {
+      std::ostringstream m;
+      m << "belt path segment " << k << " has kind " << r[0] << "; allowed: 0 (line), 1 (arc)";
+      throw argument_error(m.str());
+    }
     g.kind = static_cast<int>(r[0]);
     double sa, sb, ea, eb, phi0, phi1;
     if (g.kind == DEM_SEGMENT_LINE) {

@@ -30,12 +30,17 @@ struct PathPoint {
 
 class BeltPath {
  public:
+  static constexpr int kMaxSegments = 100000;
   // segments: n rows of 6 doubles, [kind, p0, p1, p2, p3, p4]; line: (a0, b0, a1, b1, -),
-  // arc: (ca, cb, radius, theta0, sweep). Throws dem::Error if the path is not closed.
+  // arc: (ca, cb, radius, theta0, sweep). Throws dem::Error (argument, naming the segment) if
+  // a number is not finite, a segment is degenerate, or the path is not closed.
   BeltPath(int n, const double* segments, const Vec3& origin, const Vec3& u, const Vec3& w);
   PathPoint at(double s) const;  // s taken modulo the length
   double length() const { return length_; }
-  Vec3 normal() const { return normal_; }
+  Vec3 normal() const { return normal_; }  // of the plane, u x w
+  // The in-plane normal at p, normal() x tangent: left of the direction of travel (outward
+  // on a loop run clockwise as seen with the normal toward the viewer).
+  Vec3 side(const PathPoint& p) const { return normal_.cross(p.tangent); }
 
  private:
   std::vector<PathSegment> segs_;

@@ -6,8 +6,8 @@ from afrlift.dem.materials import Material
 from afrlift.dem.motion import Arc, BeltMotion, BeltPath, Line, Rotation, Translation
 from afrlift.dem.simulation import (DemArgumentError, DemBlowUpError, DemError,
                                     DemInsertionError, DemInsertionShortfall, InsertionReport,
-                                    Simulation)
+                                    Simulation, timestep_limits)
 
 __all__ = ["Simulation", "Material", "Translation", "Rotation", "BeltPath", "Line", "Arc",
            "BeltMotion", "DemError", "DemArgumentError", "DemBlowUpError", "DemInsertionError",
-           "DemInsertionShortfall", "InsertionReport"]
+           "DemInsertionShortfall", "InsertionReport", "timestep_limits"]

@@ -5,7 +5,7 @@ read the header's preprocessor lines); tests/dem/test_abi.py fails if the two dr
 """
 
 CDEF = """
-#define DEM_ABI_VERSION 1
+#define DEM_ABI_VERSION 2
 
 #define DEM_OK 0
 #define DEM_ERR_ARGUMENT 1
@@ -69,6 +69,11 @@ int dem_add_belt(dem_sim* sim, int n_segments, const double* segments, const dou
                  const double* u_axis, const double* w_axis, double speed,
                  double acceleration, int* out_belt);
 int dem_mesh_set_belt(dem_sim* sim, int mesh, int belt, double s0);
+int dem_belt_path_eval(int n_segments, const double* segments, const double* origin,
+                       const double* u_axis, const double* w_axis, int64_t n, const double* s,
+                       double* position, double* tangent, double* normal, double* length);
+int dem_mesh_get_belt_frame(const dem_sim* sim, int mesh, double* s, double* position,
+                            double* tangent, double* normal);
 int dem_belt_set_speed(dem_sim* sim, int belt, double target_speed);
 int dem_belt_get_state(const dem_sim* sim, int belt, double* displacement, double* speed,
                        double* length);
@@ -87,5 +92,7 @@ int dem_get_atoms(const dem_sim* sim, int64_t n, double* x, double* v, double* o
                   double* radius, double* mass, int* type, int64_t* id, int* tag);
 int dem_get_variable(const dem_sim* sim, const char* name, double* out);
 int dem_timestep_limits(const dem_sim* sim, double* rayleigh, double* hertz);
+int dem_material_timesteps(double young, double poisson, double density, double radius,
+                           double hertz_velocity, double* rayleigh, double* hertz);
 int dem_write_vtk(const dem_sim* sim, const char* particles_path, const char* meshes_path);
 """

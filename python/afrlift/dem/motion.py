@@ -57,7 +57,8 @@ class Line:
 @dataclass(frozen=True)
 class Arc:
     """A circular belt segment: ``center``, ``radius``, start angle ``start`` [rad] and signed
-    ``sweep`` [rad] (positive turns from the plane's u axis toward its w axis)."""
+    ``sweep`` [rad] (positive turns from the plane's u axis toward its w axis); the point at
+    angle phi is center + radius (cos phi, sin phi)."""
 
     center: Sequence[float]
     radius: float
@@ -72,7 +73,12 @@ class Arc:
 @dataclass(frozen=True)
 class BeltPath:
     """A closed path of lines and arcs in a plane. By default the plane is the scene's x-z
-    plane (u = x, w = z, through the origin)."""
+    plane (u = x, w = z, through the origin).
+
+    This is only the description; the DEM core is the one implementation of the path: its
+    length and its points come from the core (``length``, ``frames``), the same code that
+    moves the meshes riding a belt on it.
+    """
 
     segments: Sequence[Union[Line, Arc]]
     origin: Sequence[float] = (0.0, 0.0, 0.0)
@@ -85,7 +91,48 @@ class BeltPath:
         for k, s in enumerate(self.segments):
             if not isinstance(s, (Line, Arc)):
                 raise ValueError(f"BeltPath.segments[{k}] is {type(s).__name__}; allowed Line, Arc")
-        return np.ascontiguousarray([s.row() for s in self.segments], dtype=float)
+        try:
+            rows = np.ascontiguousarray([s.row() for s in self.segments], dtype=float)
+        except (TypeError, IndexError, ValueError) as e:
+            raise ValueError(f"BeltPath.segments hold a value that is not a number: {e}") from None
+        return rows
+
+    def axes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return (_vec3(self.origin, "BeltPath.origin"), _vec3(self.u_axis, "BeltPath.u_axis"),
+                _vec3(self.w_axis, "BeltPath.w_axis"))
+
+    @property
+    def length(self) -> float:
+        """Length of the closed path [m] (from the core)."""
+        return self._eval(np.zeros(0))[3]
+
+    def frames(self, s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Points (k, 3), unit tangents (k, 3) and in-plane normals (k, 3) at the arc lengths
+        ``s`` (scalar or (k,), taken modulo the length), from the core. The normal is the
+        plane normal u x w crossed with the tangent: left of the direction of travel."""
+        p, t, n, _ = self._eval(np.atleast_1d(np.asarray(s, dtype=float)))
+        return p, t, n
+
+    def _eval(self, s: np.ndarray):
+        from afrlift.dem._library import ffi, lib
+        if s.ndim != 1:
+            raise ValueError(f"s must be a scalar or 1-D, got shape {s.shape}")
+        rows = self.rows()
+        origin, u, w = self.axes()
+        s = np.ascontiguousarray(s, dtype=np.float64)
+        k = s.shape[0]
+        p, t, n = (np.zeros((k, 3)) for _ in range(3))
+        length = ffi.new("double *")
+        buf = lambda a: ffi.from_buffer("double[]", a)  # noqa: E731
+        status = lib.dem_belt_path_eval(rows.shape[0], buf(rows), buf(origin), buf(u), buf(w), k,
+                                        buf(s) if k else ffi.NULL, buf(p) if k else ffi.NULL,
+                                        buf(t) if k else ffi.NULL, buf(n) if k else ffi.NULL,
+                                        length)
+        if status != lib.DEM_OK:
+            from afrlift.dem.simulation import DemArgumentError, DemError
+            cls = DemArgumentError if status == lib.DEM_ERR_ARGUMENT else DemError
+            raise cls(status, ffi.string(lib.dem_last_error(ffi.NULL)).decode())
+        return p, t, n, float(length[0])
 
 
 @dataclass(frozen=True)

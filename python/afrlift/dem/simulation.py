@@ -166,6 +166,21 @@ def _lptr(a: Optional[np.ndarray]):
     return ffi.NULL if a is None else ffi.from_buffer("int64_t[]", np.ascontiguousarray(a, dtype=np.int64))
 
 
+def timestep_limits(material: Material, radius: float, hertz_velocity: float = 2.0) -> dict:
+    """Rayleigh and Hertz times [s] of a sphere of ``radius`` [m] and ``material``, the limits
+    ``Simulation.step`` checks (the core computes them): a step chosen before a simulation
+    exists. Returns {"rayleigh": t_R, "hertz": t_H}."""
+    if not isinstance(material, Material):
+        raise ValueError(f"material must be an afrlift.dem.Material, got {type(material).__name__}")
+    r, h = ffi.new("double *"), ffi.new("double *")
+    status = lib.dem_material_timesteps(material.young, material.poisson, material.density,
+                                        _real(radius, "radius"),
+                                        _real(hertz_velocity, "hertz_velocity"), r, h)
+    if status != lib.DEM_OK:
+        raise _ERRORS.get(status, DemError)(status, ffi.string(lib.dem_last_error(ffi.NULL)).decode())
+    return {"rayleigh": float(r[0]), "hertz": float(h[0])}
+
+
 class Simulation:
     """A DEM simulation of spheres and triangle-mesh walls (SI units).
 
@@ -448,8 +463,7 @@ class Simulation:
             raise ValueError(f"path must be a BeltPath, got {type(path).__name__}")
         rows = path.rows()
         out = ffi.new("int *")
-        origin, u, w = (_vec3(path.origin, "origin"), _vec3(path.u_axis, "u_axis"),
-                        _vec3(path.w_axis, "w_axis"))
+        origin, u, w = path.axes()
         self._call(lib.dem_add_belt, rows.shape[0], _dptr(rows), _dptr(origin), _dptr(u),
                    _dptr(w), _real(speed, "speed"), _real(acceleration, "acceleration"), out)
         self._n_belts += 1
@@ -469,6 +483,16 @@ class Simulation:
         d, s, length = ffi.new("double *"), ffi.new("double *"), ffi.new("double *")
         self._call(lib.dem_belt_get_state, _int32(belt, "belt"), d, s, length)
         return float(length[0])
+
+    def belt_frame_of_mesh(self, mesh: int) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+        """Where the core's belt motion has carried the attachment point of ``mesh`` (a mesh
+        with a ``BeltMotion``): its arc length s [m] (not wrapped) and its point, unit tangent
+        and in-plane normal, each (3,) (see ``BeltPath.frames``)."""
+        s = ffi.new("double *")
+        p, t, n = np.zeros(3), np.zeros(3), np.zeros(3)
+        self._call(lib.dem_mesh_get_belt_frame, _int32(mesh, "mesh"), s, _dptr(p), _dptr(t),
+                   _dptr(n))
+        return float(s[0]), p, t, n
 
     def mesh_vertices(self, mesh: int) -> np.ndarray:
         """Current vertices (V, 3) of a mesh."""

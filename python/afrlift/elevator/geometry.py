@@ -86,84 +86,23 @@ class BucketProfile:
 
 
 # ---- belt path -----------------------------------------------------------------------------
-@dataclass(frozen=True)
-class PathLine:
-    """Straight segment from p0 to p1 in the x–z plane [m]."""
+# The scene only describes the path (afrlift.dem's Line and Arc segments); the DEM core is the
+# one implementation of its points, tangents and length, the same code that carries the
+# buckets along it.
+def belt_path(scene: SceneConfig):
+    """The belt's centre line as an :class:`afrlift.dem.BeltPath` in the x–z plane: up the
+    up-leg at x = -R_p, clockwise over the head pulley, down at x = +R_p, and round a boot
+    pulley (real in full mode, virtual in head mode). Arc length s runs from the bottom of
+    the up-leg."""
+    from afrlift.dem.motion import Arc, BeltPath, Line
 
-    p0: tuple[float, float]
-    p1: tuple[float, float]
-
-    @property
-    def length(self) -> float:
-        return math.dist(self.p0, self.p1)
-
-    def at(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Points (k, 2) and unit tangents (k, 2) at distance s along the segment."""
-        s = np.atleast_1d(np.asarray(s, float))
-        t = (np.array(self.p1) - np.array(self.p0)) / self.length
-        return np.array(self.p0) + s[:, None] * t, np.broadcast_to(t, (s.size, 2)).copy()
-
-
-@dataclass(frozen=True)
-class PathArc:
-    """Circular arc: centre, radius, start angle and signed sweep [rad] (negative = clockwise);
-    the point at angle phi is centre + radius (cos phi, sin phi)."""
-
-    center: tuple[float, float]
-    radius: float
-    start: float
-    sweep: float
-
-    @property
-    def length(self) -> float:
-        return abs(self.sweep) * self.radius
-
-    def at(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        s = np.atleast_1d(np.asarray(s, float))
-        sign = 1.0 if self.sweep > 0 else -1.0
-        phi = self.start + sign * s / self.radius
-        c = np.array(self.center)
-        p = c + self.radius * np.stack([np.cos(phi), np.sin(phi)], axis=1)
-        t = sign * np.stack([-np.sin(phi), np.cos(phi)], axis=1)
-        return p, t
-
-
-@dataclass(frozen=True)
-class Path:
-    """A closed loop of segments; arc length s runs from the start of the first segment."""
-
-    segments: tuple
-
-    @property
-    def length(self) -> float:
-        return float(sum(seg.length for seg in self.segments))
-
-    def at(self, s) -> tuple[np.ndarray, np.ndarray]:
-        """Points and unit tangents (k, 2) at arc lengths s (wrapped onto the loop)."""
-        s = np.mod(np.atleast_1d(np.asarray(s, float)), self.length)
-        pts = np.zeros((s.size, 2))
-        tan = np.zeros((s.size, 2))
-        start = 0.0
-        for k, seg in enumerate(self.segments):
-            end = start + seg.length
-            m = (s >= start) & ((s < end) | (k == len(self.segments) - 1))
-            if m.any():
-                p, t = seg.at(s[m] - start)
-                pts[m], tan[m] = p, t
-            start = end
-        return pts, tan
-
-
-def belt_path(scene: SceneConfig) -> Path:
-    """The belt's centre line: up the up-leg at x = -R_p, clockwise over the head pulley,
-    down at x = +R_p, and round a boot pulley (real in full mode, virtual in head mode)."""
     r = scene.pulley_radius
     low = scene.straight_length
-    return Path((
-        PathLine((-r, -low), (-r, 0.0)),
-        PathArc((0.0, 0.0), r, math.pi, -math.pi),
-        PathLine((r, 0.0), (r, -low)),
-        PathArc((0.0, -low), r, 0.0, -math.pi),
+    return BeltPath((
+        Line((-r, -low), (-r, 0.0)),
+        Arc((0.0, 0.0), r, math.pi, -math.pi),
+        Line((r, 0.0), (r, -low)),
+        Arc((0.0, -low), r, 0.0, -math.pi),
     ))
 
 
@@ -174,11 +113,12 @@ def arc_length_at_head(scene: SceneConfig, theta: float) -> float:
     return low + (theta + math.pi / 2) * scene.pulley_radius
 
 
-def frame_at(path: Path, s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Anchor points (k, 2), tangents (k, 2) and outward normals (k, 2) at arc lengths s."""
-    p, t = path.at(s)
-    n = np.stack([-t[:, 1], t[:, 0]], axis=1)
-    return p, t, n
+def frame_at(path, s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Anchor points (k, 2), tangents (k, 2) and outward normals (k, 2), as scene (x, z), at
+    arc lengths s of ``path`` (an x–z :class:`afrlift.dem.BeltPath`), from the DEM core."""
+    p, t, n = path.frames(s)
+    xz = [0, 2]
+    return p[:, xz], t[:, xz], n[:, xz]
 
 
 def local_to_world(a, n, anchor, tangent, normal) -> tuple[np.ndarray, np.ndarray]:

@@ -17,16 +17,13 @@ from afrlift.elevator.psd import PSD
 from afrlift.elevator.scene_config import SceneConfig
 
 
-def rayleigh_time(young: float, poisson: float, density: float, radius: float) -> float:
-    """Rayleigh time t_R = pi r sqrt(rho/G) / (0.1631 nu + 0.8766) [s], G = Y / (2 (1 + nu))."""
-    g = young / (2.0 * (1.0 + poisson))
-    return math.pi * radius * math.sqrt(density / g) / (0.1631 * poisson + 0.8766)
-
-
 def time_step(material: MaterialConfig, psd: PSD, fraction: float) -> float:
-    """DEM step [s]: ``fraction`` of the Rayleigh time of the smallest sphere."""
-    return fraction * rayleigh_time(material.young, material.poisson, material.density,
-                                    min(psd.radii))
+    """DEM step [s]: ``fraction`` of the Rayleigh time of the smallest sphere (the core's
+    estimate, the one ``Simulation.step`` checks)."""
+    from afrlift.dem import Material, timestep_limits
+
+    mat = Material(young=material.young, poisson=material.poisson, density=material.density)
+    return fraction * timestep_limits(mat, min(psd.radii))["rayleigh"]
 
 
 @dataclass
@@ -38,7 +35,8 @@ class Scene:
     particle_type: int
     wall_type: int
     belt: int
-    path: geo.Path
+    path: object
+    """The belt path (:class:`afrlift.dem.BeltPath`) the belt runs on."""
     profile: geo.BucketProfile
     layout: geo.HeadLayout
     bucket_meshes: list[int] = field(default_factory=list)
@@ -51,10 +49,11 @@ class Scene:
     y_range: tuple[float, float] = (0.0, 0.0)
 
     def bucket_frame(self, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Current anchor, tangent, outward normal of bucket k (from the belt displacement)."""
-        disp, _ = self.sim.belt_state(self.belt)
-        p, t, n = geo.frame_at(self.path, self.bucket_s0[k] + disp)
-        return p[0], t[0], n[0]
+        """Current anchor, tangent, outward normal of bucket k, as scene (x, z): where the
+        core's belt motion has carried the bucket mesh."""
+        _, p, t, n = self.sim.belt_frame_of_mesh(self.bucket_meshes[k])
+        xz = [0, 2]
+        return p[xz], t[xz], n[xz]
 
     def bucket_angle(self, k: int) -> float:
         """Angle from the top of bucket k's anchor about the head pulley centre [rad]."""
@@ -96,20 +95,14 @@ def add_materials(sim, material: MaterialConfig, wall: WallConfig) -> tuple[int,
 def build_scene(sim, scene: SceneConfig, material: MaterialConfig, psd: PSD, speed: float,
                 wall: WallConfig = WallConfig(), belt_surface: bool = True) -> Scene:
     """Add materials, belt, buckets, walls and sinks for ``scene`` to ``sim`` (belt at ``speed``)."""
-    from afrlift.dem import Arc, BeltMotion, BeltPath, Line
+    from afrlift.dem import BeltMotion
 
     ptype, wtype = add_materials(sim, material, wall)
     if scene.air_density > 0:
         sim.set_air(density=scene.air_density, viscosity=scene.air_viscosity, velocity=(0, 0, 0))
 
     path = geo.belt_path(scene)
-    segs = []
-    for s in path.segments:
-        if isinstance(s, geo.PathLine):
-            segs.append(Line(s.p0, s.p1))
-        else:
-            segs.append(Arc(center=s.center, radius=s.radius, start=s.start, sweep=s.sweep))
-    belt = sim.add_belt(BeltPath(segs), speed=speed, acceleration=scene.acceleration)
+    belt = sim.add_belt(path, speed=speed, acceleration=scene.acceleration)
 
     rmax = max(psd.radii)
     if scene.slice:
@@ -122,9 +115,10 @@ def build_scene(sim, scene: SceneConfig, material: MaterialConfig, psd: PSD, spe
 
     # buckets every pitch round the loop; bucket 0's anchor at the head entry
     s_entry = entry_arc_length(scene)
-    n_buckets = int(path.length // scene.pitch)
+    loop = path.length
+    n_buckets = int(loop // scene.pitch)
     for k in range(n_buckets):
-        s0 = (s_entry - k * scene.pitch) % path.length
+        s0 = (s_entry - k * scene.pitch) % loop
         p, t, n = geo.frame_at(path, s0)
         v, tri = geo.bucket_mesh(profile, p[0], t[0], n[0], y0, y1, side_plates=not scene.slice)
         m = sim.add_mesh(v, tri, material=wtype, motion=BeltMotion(belt, s0))
@@ -135,7 +129,7 @@ def build_scene(sim, scene: SceneConfig, material: MaterialConfig, psd: PSD, spe
             n_pl = max(1, math.ceil(gap / scene.belt_plate))
             length = gap / n_pl
             for j in range(n_pl):
-                sp = (s0 - scene.bucket_depth / 2 - (j + 0.5) * length) % path.length
+                sp = (s0 - scene.bucket_depth / 2 - (j + 0.5) * length) % loop
                 pp, tp, _ = geo.frame_at(path, sp)
                 v, tri = geo.plate_mesh(length, pp[0], tp[0], y0, y1)
                 sim.add_mesh(v, tri, material=wtype, motion=BeltMotion(belt, sp))
