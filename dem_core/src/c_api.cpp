@@ -1,32 +1,60 @@
 // The C ABI: every entry point catches everything, stores the message on the handle and
 // returns a status code, so a bad argument never takes the caller's process down.
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <memory>
 #include <new>
+#include <sstream>
 #include <string>
 
 #include "dem_core.h"
 #include "error.h"
 #include "simulation.h"
+#include "timestep.h"
 #include "vtk_writer.h"
 
 struct dem_sim {
   std::unique_ptr<dem::Simulation> sim;
   std::string last_error;
+  // Calls on one handle must not overlap (a step runs for long with the caller's lock, the
+  // GIL, released): 0 = idle, 1 = inside a call, 2 = being destroyed. An overlapping call is
+  // refused instead of racing on the state.
+  std::atomic<int> busy{0};
+  dem::InsertReport last_insert;  // of the last dem_insert_box / dem_insert_mesh
 };
 
 namespace {
 
 thread_local std::string g_create_error;
+// A call refused because its handle was busy cannot write the handle's message (the running
+// call owns it); the refusal is kept per thread and dem_last_error(handle) returns it.
+thread_local const dem_sim* g_refused = nullptr;
+thread_local std::string g_refused_error;
+
+struct BusyGuard {
+  std::atomic<int>& flag;
+  ~BusyGuard() { flag.store(0); }
+};
 
 template <typename F>
 int guarded(dem_sim* h, F&& body) {
+  // g_* strings are per thread; h->last_error is written only while this call holds h->busy
+  // (the guard is released after the catch blocks have run).
+  if (!h) {
+    g_create_error = "simulation handle is NULL (closed or never created)";
+    return DEM_ERR_STATE;
+  }
+  int idle = 0;
+  if (!h->busy.compare_exchange_strong(idle, 1)) {
+    g_refused = h;
+    g_refused_error = "simulation is in use by another call on the same handle (calls on one "
+                      "handle must not overlap: serialise them)";
+    return DEM_ERR_STATE;
+  }
+  g_refused = nullptr;
+  BusyGuard release{h->busy};
   try {
-    if (!h) {
-      g_create_error = "simulation handle is NULL (closed or never created)";
-      return DEM_ERR_STATE;
-    }
     if (!h->sim) {
       h->last_error = "simulation is closed";
       return DEM_ERR_STATE;
@@ -83,6 +111,32 @@ dem::InsertRequest insert_request(int n_radii, const double* radii, const double
   return r;
 }
 
+// The entry points that take no handle keep their message per thread (dem_last_error(NULL)).
+template <typename F>
+int handle_free(F&& body) {
+  try {
+    body();
+    g_create_error.clear();
+    return DEM_OK;
+  } catch (const dem::Error& e) {
+    g_create_error = e.what();
+    return e.code();
+  } catch (const std::bad_alloc&) {
+    g_create_error = "out of memory";
+    return DEM_ERR_MEMORY;
+  } catch (const std::exception& e) {
+    g_create_error = std::string("internal error: ") + e.what();
+    return DEM_ERR_INTERNAL;
+  } catch (...) {
+    g_create_error = "internal error";
+    return DEM_ERR_INTERNAL;
+  }
+}
+
+void put3(double* out, int64_t k, const dem::Vec3& v) {
+  for (int d = 0; d < 3; ++d) out[3 * k + d] = v[d];
+}
+
 }  // namespace
 
 extern "C" {
@@ -90,6 +144,7 @@ extern "C" {
 int dem_abi_version(void) { return DEM_ABI_VERSION; }
 
 const char* dem_last_error(const dem_sim* sim) {
+  if (sim && sim == g_refused) return g_refused_error.c_str();
   return sim ? sim->last_error.c_str() : g_create_error.c_str();
 }
 
@@ -101,8 +156,16 @@ int dem_create(double dt, const double* gravity, const double* lo, const double*
     std::array<bool, 3> per{false, false, false};
     if (periodic)
       for (int k = 0; k < 3; ++k) per[k] = periodic[k] != 0;
+    const dem::Vec3 lo3 = vec(lo, "lo"), hi3 = vec(hi, "hi");
+    for (int k = 0; k < 3; ++k)
+      if (std::isfinite(lo3[k]) && std::isfinite(hi3[k]) && !std::isfinite(hi3[k] - lo3[k])) {
+        std::ostringstream s;
+        s << "domain cannot be gridded: hi - lo along axis " << k << " overflows to inf (lo = "
+          << lo3[k] << ", hi = " << hi3[k] << "); the domain's lengths must be finite";
+        throw dem::argument_error(s.str());
+      }
     auto h = std::make_unique<dem_sim>();
-    h->sim = std::make_unique<dem::Simulation>(dt, vec(gravity, "gravity"), vec(lo, "lo"), vec(hi, "hi"), per, threads);
+    h->sim = std::make_unique<dem::Simulation>(dt, vec(gravity, "gravity"), lo3, hi3, per, threads);
     *out = h.release();
     g_create_error.clear();
     return DEM_OK;
@@ -119,6 +182,14 @@ int dem_create(double dt, const double* gravity, const double* lo, const double*
 }
 
 int dem_destroy(dem_sim* sim) {
+  if (!sim) return DEM_OK;
+  int idle = 0;
+  if (!sim->busy.compare_exchange_strong(idle, 2)) {
+    g_create_error = "dem_destroy: the simulation is in use by another call and was not destroyed; "
+                     "destroy it once that call has returned";
+    return DEM_ERR_STATE;
+  }
+  if (g_refused == sim) g_refused = nullptr;
   delete sim;
   return DEM_OK;
 }
@@ -178,8 +249,10 @@ int dem_insert_box(dem_sim* h, const double* lo, const double* hi, int n_radii, 
                    int64_t* out_inserted) {
   return guarded(h, [&](dem::Simulation& s) {
     need(out_inserted, "out_inserted");
-    *out_inserted = s.insert_box(vec(lo, "lo"), vec(hi, "hi"),
-                                 insert_request(n_radii, radii, fractions, mass_fractions, total_mass, total_count, type, tag, v, seed));
+    h->last_insert = dem::InsertReport{};
+    h->last_insert = s.insert_box(vec(lo, "lo"), vec(hi, "hi"),
+                                  insert_request(n_radii, radii, fractions, mass_fractions, total_mass, total_count, type, tag, v, seed));
+    *out_inserted = h->last_insert.inserted;
   });
 }
 
@@ -188,7 +261,21 @@ int dem_insert_mesh(dem_sim* h, int mesh, int n_radii, const double* radii, cons
                     const double* v, uint64_t seed, int64_t* out_inserted) {
   return guarded(h, [&](dem::Simulation& s) {
     need(out_inserted, "out_inserted");
-    *out_inserted = s.insert_mesh(mesh, insert_request(n_radii, radii, fractions, mass_fractions, total_mass, total_count, type, tag, v, seed));
+    h->last_insert = dem::InsertReport{};
+    h->last_insert = s.insert_mesh(mesh, insert_request(n_radii, radii, fractions, mass_fractions, total_mass, total_count, type, tag, v, seed));
+    *out_inserted = h->last_insert.inserted;
+  });
+}
+
+int dem_insert_get_report(const dem_sim* h, int64_t* requested, int64_t* inserted,
+                          double* inserted_mass, double* capacity, int* stopped) {
+  return guarded(h, [&](const dem::Simulation&) {
+    const dem::InsertReport& r = h->last_insert;
+    if (requested) *requested = r.requested;
+    if (inserted) *inserted = r.inserted;
+    if (inserted_mass) *inserted_mass = r.inserted_mass;
+    if (capacity) *capacity = r.capacity;
+    if (stopped) *stopped = r.stopped ? 1 : 0;
   });
 }
 
@@ -236,11 +323,81 @@ int dem_add_belt(dem_sim* h, int n_segments, const double* segments, const doubl
                  int* out_belt) {
   return guarded(h, [&](dem::Simulation& s) {
     need(out_belt, "out_belt");
-    need(segments, "segments");
-    for (int k = 0; k < 6 * n_segments; ++k)
-      if (!std::isfinite(segments[k])) throw dem::argument_error("segments contain a non-finite number at index " + std::to_string(k));
     dem::BeltPath path(n_segments, segments, vec(origin, "origin"), vec(u_axis, "u_axis"), vec(w_axis, "w_axis"));
     *out_belt = s.add_belt(path, speed, acceleration);
+  });
+}
+
+int dem_belt_path_eval(int n_segments, const double* segments, const double* origin,
+                       const double* u_axis, const double* w_axis, int64_t n, const double* s,
+                       double* position, double* tangent, double* normal, double* length) {
+  return handle_free([&] {
+    const dem::BeltPath path(n_segments, segments, vec(origin, "origin"), vec(u_axis, "u_axis"),
+                             vec(w_axis, "w_axis"));
+    if (length) *length = path.length();
+    if (n < 0) throw dem::argument_error("n = " + std::to_string(n) + " is invalid: must be >= 0");
+    if (n == 0) return;
+    need(s, "s");
+    for (int64_t k = 0; k < n; ++k)
+      if (!std::isfinite(s[k])) {
+        std::ostringstream m;
+        m << "s[" << k << "] = " << s[k] << " is invalid: an arc length must be finite (m)";
+        throw dem::argument_error(m.str());
+      }
+    need(position, "position");
+    need(tangent, "tangent");
+    need(normal, "normal");
+    for (int64_t k = 0; k < n; ++k) {
+      const dem::PathPoint p = path.at(s[k]);
+      put3(position, k, p.position);
+      put3(tangent, k, p.tangent);
+      put3(normal, k, path.side(p));
+    }
+  });
+}
+
+int dem_mesh_get_belt_frame(const dem_sim* h, int mesh, double* s, double* position,
+                            double* tangent, double* normal) {
+  return guarded(h, [&](const dem::Simulation& sim) {
+    const dem::Mesh& m = sim.mesh(mesh);
+    if (m.motion.kind != dem::MotionKind::kBelt)
+      throw dem::argument_error("mesh = " + std::to_string(mesh) + " does not ride a belt (its motion is not a belt motion)");
+    need(position, "position");
+    need(tangent, "tangent");
+    need(normal, "normal");
+    const dem::Belt& b = sim.belt(m.motion.belt);
+    // the arc length pose_at() moves the mesh's attachment point to
+    const double arc = m.motion.s0 + b.displacement - m.motion.belt_d0;
+    const dem::PathPoint p = b.path.at(arc);
+    if (s) *s = arc;
+    put3(position, 0, p.position);
+    put3(tangent, 0, p.tangent);
+    put3(normal, 0, b.path.side(p));
+  });
+}
+
+int dem_material_timesteps(double young, double poisson, double density, double radius,
+                           double hertz_velocity, double* rayleigh, double* hertz) {
+  return handle_free([&] {
+    dem::Material m;
+    m.young = young;
+    m.poisson = poisson;
+    m.density = density;
+    dem::validate_material(m);
+    if (!(std::isfinite(radius) && radius > 0.0)) {
+      std::ostringstream e;
+      e << "radius = " << radius << " is invalid: must be a finite radius > 0 m";
+      throw dem::argument_error(e.str());
+    }
+    if (!(std::isfinite(hertz_velocity) && hertz_velocity > 0.0)) {
+      std::ostringstream e;
+      e << "hertz_velocity = " << hertz_velocity << " is invalid: must be > 0 m/s";
+      throw dem::argument_error(e.str());
+    }
+    need(rayleigh, "rayleigh");
+    need(hertz, "hertz");
+    *rayleigh = dem::rayleigh_time(m, radius);
+    *hertz = dem::hertz_time(m, radius, hertz_velocity);
   });
 }
 

@@ -4,10 +4,19 @@
 Every array crossing the boundary is checked here (shape, dtype, finiteness) and copied into a
 contiguous buffer; the core checks values again and answers with a status code, which becomes
 an exception carrying the core's message. Nothing the core owns is ever exposed.
+
+Calls on one Simulation are serialised by a lock: cffi releases the GIL inside the core, so
+without it a second thread could add particles during a step, or free the handle under it.
+``close()`` waits for the running call to return.
 """
 from __future__ import annotations
 
+import math
+import numbers
 import os
+import threading
+import warnings
+from dataclasses import dataclass
 from typing import Optional, Sequence, Union
 
 import numpy as np
@@ -35,6 +44,38 @@ class DemArgumentError(DemError, ValueError):
 class DemBlowUpError(DemError):
     """The run blew up (NaN, runaway speed) or lost a particle out of the domain."""
 
+
+class DemInsertionShortfall(UserWarning):
+    """An insertion placed fewer particles than it was asked for (the region was full)."""
+
+
+class DemInsertionError(DemError, ValueError):
+    """An insertion with ``shortfall="raise"`` placed fewer particles than it was asked for;
+    the particles it placed stay in the simulation."""
+
+
+@dataclass(frozen=True)
+class InsertionReport:
+    """What one insertion asked for and placed.
+
+    requested, inserted: particle counts; inserted_mass [kg]; capacity: about how many
+    particles of the size distribution the region holds at the random-sequential-packing
+    limit; stopped: a size class was given up because the region was full for it.
+    """
+
+    requested: int
+    inserted: int
+    inserted_mass: float
+    capacity: float
+    stopped: bool
+
+    def message(self, what: str) -> str:
+        return (f"{what} placed {self.inserted} of the {self.requested} particles asked for "
+                f"({self.inserted_mass:.6g} kg); the region holds about {self.capacity:.0f} "
+                f"particles of this size distribution at the random-packing limit")
+
+
+_SHORTFALL = ("warn", "raise", "ignore")
 
 _ERRORS = {lib.DEM_ERR_ARGUMENT: DemArgumentError, lib.DEM_ERR_BLOWUP: DemBlowUpError,
            lib.DEM_ERR_LOST: DemBlowUpError}
@@ -81,6 +122,36 @@ def _per_particle(value, name: str, n: int, dtype) -> np.ndarray:
     return np.ascontiguousarray(a)
 
 
+def _real(value, name: str) -> float:
+    """A real number (Python or numpy scalar, not a bool) as a float."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} = {value!r} is invalid: must be a real number, got "
+                         f"{type(value).__name__}")
+    return float(value)
+
+
+def _integer(value, name: str) -> int:
+    """An integer (Python or numpy scalar, not a bool) as an int."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"{name} = {value!r} is invalid: must be an integer, got "
+                         f"{type(value).__name__}")
+    return int(value)
+
+
+def _int32(value, name: str) -> int:
+    v = _integer(value, name)
+    if not -2 ** 31 <= v < 2 ** 31:
+        raise ValueError(f"{name} = {v} is invalid: must fit in a 32-bit integer")
+    return v
+
+
+def _uint64(value, name: str) -> int:
+    v = _integer(value, name)
+    if not 0 <= v < 2 ** 64:
+        raise ValueError(f"{name} = {v} is invalid: must be an integer in 0..2^64-1")
+    return v
+
+
 # ffi.from_buffer keeps the array alive for as long as the pointer is used, so a temporary
 # array passed straight into a call cannot be freed under the core's feet.
 def _dptr(a: Optional[np.ndarray]):
@@ -93,6 +164,21 @@ def _iptr(a: Optional[np.ndarray]):
 
 def _lptr(a: Optional[np.ndarray]):
     return ffi.NULL if a is None else ffi.from_buffer("int64_t[]", np.ascontiguousarray(a, dtype=np.int64))
+
+
+def timestep_limits(material: Material, radius: float, hertz_velocity: float = 2.0) -> dict:
+    """Rayleigh and Hertz times [s] of a sphere of ``radius`` [m] and ``material``, the limits
+    ``Simulation.step`` checks (the core computes them): a step chosen before a simulation
+    exists. Returns {"rayleigh": t_R, "hertz": t_H}."""
+    if not isinstance(material, Material):
+        raise ValueError(f"material must be an afrlift.dem.Material, got {type(material).__name__}")
+    r, h = ffi.new("double *"), ffi.new("double *")
+    status = lib.dem_material_timesteps(material.young, material.poisson, material.density,
+                                        _real(radius, "radius"),
+                                        _real(hertz_velocity, "hertz_velocity"), r, h)
+    if status != lib.DEM_OK:
+        raise _ERRORS.get(status, DemError)(status, ffi.string(lib.dem_last_error(ffi.NULL)).decode())
+    return {"rayleigh": float(r[0]), "hertz": float(h[0])}
 
 
 class Simulation:
@@ -126,6 +212,7 @@ class Simulation:
                  skin: Optional[float] = None, max_dt_fraction: float = 0.3,
                  max_speed: float = 100.0, hertz_velocity: float = 2.0) -> None:
         self._h = None
+        self._lock = threading.RLock()
         if not isinstance(threads, (int, np.integer)) or isinstance(threads, bool):
             raise ValueError(f"threads must be an integer, got {threads!r}")
         try:
@@ -133,13 +220,16 @@ class Simulation:
         except (TypeError, ValueError):
             raise ValueError(f"domain must be a pair (lo, hi) of 3-vectors, got {domain!r}") from None
         lo, hi = _vec3(lo, "domain lo"), _vec3(hi, "domain hi")
-        per = np.ascontiguousarray([int(bool(p)) for p in periodic], dtype=np.int32)
+        try:
+            per = np.ascontiguousarray([int(bool(p)) for p in periodic], dtype=np.int32)
+        except TypeError:
+            raise ValueError(f"periodic must have 3 entries, got {periodic!r}") from None
         if per.shape != (3,):
             raise ValueError(f"periodic must have 3 entries, got {periodic!r}")
         g = _vec3(gravity, "gravity")
         out = ffi.new("dem_sim **")
-        status = lib.dem_create(float(dt), _dptr(g), _dptr(lo), _dptr(hi), _iptr(per),
-                                int(threads), out)
+        status = lib.dem_create(_real(dt, "dt"), _dptr(g), _dptr(lo), _dptr(hi), _iptr(per),
+                                _int32(threads, "threads"), out)
         if status != lib.DEM_OK:
             raise _ERRORS.get(status, DemError)(status, ffi.string(lib.dem_last_error(ffi.NULL)).decode())
         self._h = out[0]
@@ -147,18 +237,27 @@ class Simulation:
         self._n_meshes = 0
         self._n_belts = 0
         self._n_sinks = 0
+        self.last_insertion: Optional[InsertionReport] = None
         self.dt = float(dt)
         self.domain = (lo, hi)
         if skin is not None:
-            self._call(lib.dem_set_skin, float(skin))
-        self._call(lib.dem_set_limits, float(max_dt_fraction), float(max_speed), float(hertz_velocity))
+            self._call(lib.dem_set_skin, _real(skin, "skin"))
+        self._call(lib.dem_set_limits, _real(max_dt_fraction, "max_dt_fraction"),
+                   _real(max_speed, "max_speed"), _real(hertz_velocity, "hertz_velocity"))
 
     # ---- lifecycle ---------------------------------------------------------------------
     def close(self) -> None:
-        """Frees the core's memory; any later call raises RuntimeError."""
-        if self._h is not None:
-            lib.dem_destroy(self._h)
-            self._h = None
+        """Frees the core's memory; any later call raises RuntimeError. A call running in
+        another thread (a long ``step``) is waited for first."""
+        lock = getattr(self, "_lock", None)
+        if lock is None:  # __init__ failed before the lock existed
+            return
+        with lock:
+            if self._h is not None:
+                status = lib.dem_destroy(self._h)
+                if status != lib.DEM_OK:
+                    raise DemError(status, ffi.string(lib.dem_last_error(ffi.NULL)).decode())
+                self._h = None
 
     def __enter__(self) -> "Simulation":
         return self
@@ -178,10 +277,12 @@ class Simulation:
         return self._h
 
     def _call(self, fn, *args) -> None:
-        h = self._handle()
-        status = fn(h, *args)
-        if status != lib.DEM_OK:
-            raise _ERRORS.get(status, DemError)(status, ffi.string(lib.dem_last_error(h)).decode())
+        with self._lock:
+            h = self._handle()
+            status = fn(h, *args)
+            if status != lib.DEM_OK:
+                raise _ERRORS.get(status, DemError)(status,
+                                                    ffi.string(lib.dem_last_error(h)).decode())
 
     # ---- materials and air -------------------------------------------------------------
     def add_material(self, material: Material) -> int:
@@ -190,10 +291,11 @@ class Simulation:
             raise ValueError(f"material must be an afrlift.dem.Material, got {type(material).__name__}")
         out = ffi.new("int *")
         model = lib.DEM_ROLLING_CDT if material.rolling_model == "cdt" else lib.DEM_ROLLING_EPSD2
-        self._call(lib.dem_add_material, material.young, material.poisson, material.density,
-                   material.restitution, material.friction, material.rolling_friction, model,
-                   material.cohesion, out)
-        self._materials.append(material)
+        with self._lock:  # the type id and the list of materials stay in step
+            self._call(lib.dem_add_material, material.young, material.poisson, material.density,
+                       material.restitution, material.friction, material.rolling_friction,
+                       model, material.cohesion, out)
+            self._materials.append(material)
         return int(out[0])
 
     def set_pair(self, type_a: int, type_b: int, restitution: Optional[float] = None,
@@ -205,16 +307,17 @@ class Simulation:
                   "rolling_friction": (rolling_friction, lambda v: v >= 0, ">= 0"),
                   "cohesion": (cohesion, lambda v: v >= 0, ">= 0")}
         for name, (value, ok, allowed) in checks.items():
-            if value is not None and (not np.isfinite(value) or not ok(value)):
+            if value is not None and (not np.isfinite(_real(value, name)) or not ok(value)):
                 raise ValueError(f"set_pair {name} = {value!r} is invalid: must be {allowed}")
         keep = lambda v: -1.0 if v is None else float(v)  # noqa: E731
-        self._call(lib.dem_set_pair, int(type_a), int(type_b), keep(restitution), keep(friction),
+        self._call(lib.dem_set_pair, _int32(type_a, "type_a"), _int32(type_b, "type_b"), keep(restitution), keep(friction),
                    keep(rolling_friction), keep(cohesion))
 
     def set_air(self, density: float = 1.2, viscosity: float = 1.8e-5,
                 velocity: Sequence[float] = (0.0, 0.0, 0.0), enabled: bool = True) -> None:
         """Drag of air (Schiller-Naumann sphere drag) on every particle."""
-        self._call(lib.dem_set_air, int(bool(enabled)), float(density), float(viscosity),
+        self._call(lib.dem_set_air, int(bool(enabled)), _real(density, "air density"),
+                   _real(viscosity, "air viscosity"),
                    _dptr(_vec3(velocity, "air velocity")))
 
     # ---- particles -----------------------------------------------------------------------
@@ -240,7 +343,8 @@ class Simulation:
                    _dptr(ws), _iptr(tg), _lptr(ids))
         return ids
 
-    def _insert_args(self, radii, fractions, mass, count, mass_fractions, material, tag, v, seed):
+    def _insert_args(self, radii, fractions, mass, count, mass_fractions, material, tag, v, seed,
+                     shortfall):
         radii = np.ascontiguousarray(np.atleast_1d(np.asarray(radii, dtype=float)))
         fractions = np.ascontiguousarray(np.atleast_1d(np.asarray(fractions, dtype=float)))
         if radii.shape != fractions.shape or radii.ndim != 1:
@@ -248,32 +352,61 @@ class Simulation:
                              f"and {fractions.shape}")
         if (mass is None) == (count is None):
             raise ValueError("give exactly one of mass [kg] or count")
+        if mass is not None:
+            mass = _real(mass, "mass")
+            if not (math.isfinite(mass) and mass > 0):
+                raise ValueError(f"mass = {mass!r} kg is invalid: must be a finite mass > 0 kg")
+        if count is not None:
+            count = _integer(count, "count")
+            if not 0 < count < 2 ** 63:
+                raise ValueError(f"count = {count!r} is invalid: must be an integer in 1..2^63-1")
+        if shortfall not in _SHORTFALL:
+            raise ValueError(f"shortfall = {shortfall!r} is invalid: allowed {_SHORTFALL}")
         vel = None if v is None else _vec3(v, "v")
         return (len(radii), _dptr(radii), _dptr(fractions), int(bool(mass_fractions)),
-                float(mass or 0.0), int(count or 0), int(material), int(tag), _dptr(vel),
-                int(seed)), (radii, fractions, vel)
+                float(mass or 0.0), int(count or 0), _int32(material, "material"),
+                _int32(tag, "tag"), _dptr(vel), _uint64(seed, "seed")), (radii, fractions, vel)
+
+    def _insertion_report(self, what: str, shortfall: str) -> int:
+        req, ins, stopped = ffi.new("int64_t *"), ffi.new("int64_t *"), ffi.new("int *")
+        mass, cap = ffi.new("double *"), ffi.new("double *")
+        self._call(lib.dem_insert_get_report, req, ins, mass, cap, stopped)
+        self.last_insertion = InsertionReport(int(req[0]), int(ins[0]), float(mass[0]),
+                                              float(cap[0]), bool(stopped[0]))
+        r = self.last_insertion
+        if r.inserted < r.requested and shortfall != "ignore":
+            if shortfall == "raise":
+                raise DemInsertionError(lib.DEM_ERR_ARGUMENT, r.message(what))
+            warnings.warn(r.message(what), DemInsertionShortfall, stacklevel=3)
+        return r.inserted
 
     def insert_box(self, lo, hi, radii, fractions, material: int, mass: Optional[float] = None,
                    count: Optional[int] = None, mass_fractions: bool = True, tag: int = 0,
-                   seed: int = 0, v=None) -> int:
+                   seed: int = 0, v=None, shortfall: str = "warn") -> int:
         """Inserts particles by a size distribution at random non-overlapping places in the
-        box (lo, hi); returns how many were inserted (fewer if the box is full)."""
-        args, keep = self._insert_args(radii, fractions, mass, count, mass_fractions, material,
-                                       tag, v, seed)
-        lo3, hi3 = _vec3(lo, "lo"), _vec3(hi, "hi")
-        out = ffi.new("int64_t *")
-        self._call(lib.dem_insert_box, _dptr(lo3), _dptr(hi3), *args, out)
-        return int(out[0])
+        box (lo, hi); returns how many were inserted. A region too full for a size class gives
+        that class up after a bounded number of failed particles; if fewer particles were
+        placed than asked for, ``shortfall`` says what happens: "warn"
+        (``DemInsertionShortfall``), "raise" (``DemInsertionError``) or "ignore". The numbers
+        are in ``last_insertion`` (:class:`InsertionReport`) either way."""
+        with self._lock:
+            args, keep = self._insert_args(radii, fractions, mass, count, mass_fractions,
+                                           material, tag, v, seed, shortfall)
+            lo3, hi3 = _vec3(lo, "lo"), _vec3(hi, "hi")
+            out = ffi.new("int64_t *")
+            self._call(lib.dem_insert_box, _dptr(lo3), _dptr(hi3), *args, out)
+            return self._insertion_report("insert_box", shortfall)
 
     def insert_mesh(self, mesh: int, radii, fractions, material: int, mass: Optional[float] = None,
                     count: Optional[int] = None, mass_fractions: bool = True, tag: int = 0,
-                    seed: int = 0, v=None) -> int:
+                    seed: int = 0, v=None, shortfall: str = "warn") -> int:
         """As ``insert_box``, inside the closed triangle mesh ``mesh``."""
-        args, keep = self._insert_args(radii, fractions, mass, count, mass_fractions, material,
-                                       tag, v, seed)
-        out = ffi.new("int64_t *")
-        self._call(lib.dem_insert_mesh, int(mesh), *args, out)
-        return int(out[0])
+        with self._lock:
+            args, keep = self._insert_args(radii, fractions, mass, count, mass_fractions,
+                                           material, tag, v, seed, shortfall)
+            out = ffi.new("int64_t *")
+            self._call(lib.dem_insert_mesh, _int32(mesh, "mesh"), *args, out)
+            return self._insertion_report("insert_mesh", shortfall)
 
     # ---- walls --------------------------------------------------------------------------
     def add_mesh(self, vertices, triangles, material: int, motion=None) -> int:
@@ -283,10 +416,16 @@ class Simulation:
         tri = np.asarray(triangles)
         if tri.ndim != 2 or tri.shape[1] != 3 or not np.issubdtype(tri.dtype, np.integer):
             raise ValueError(f"triangles must be integers of shape (T, 3), got {tri.dtype} {tri.shape}")
+        # checked before the conversion to the core's int32: 2**32 + 2 must not become 2
+        bad = (tri < 0) | (tri >= vs.shape[0])
+        if bad.any():
+            k, c = (int(i) for i in np.argwhere(bad)[0])
+            raise ValueError(f"triangles[{k}] refers to vertex {int(tri[k, c])}; allowed "
+                             f"0..{vs.shape[0] - 1}")
         tri = np.ascontiguousarray(tri, dtype=np.int32)
         out = ffi.new("int *")
         self._call(lib.dem_add_mesh, vs.shape[0], _dptr(vs), tri.shape[0], _iptr(tri),
-                   int(material), out)
+                   _int32(material, "material"), out)
         mesh = int(out[0])
         self._n_meshes += 1
         if motion is not None:
@@ -297,21 +436,22 @@ class Simulation:
         """Adds an infinite static plane wall; particles live on the side ``normal`` points to."""
         out = ffi.new("int *")
         self._call(lib.dem_add_plane, _dptr(_vec3(point, "point")), _dptr(_vec3(normal, "normal")),
-                   int(material), out)
+                   _int32(material, "material"), out)
         self._n_meshes += 1
         return int(out[0])
 
     def set_motion(self, mesh: int, motion) -> None:
         """Gives a mesh a new motion from its present pose (None: it stops)."""
         if motion is None:
-            self._call(lib.dem_mesh_set_static, int(mesh))
+            self._call(lib.dem_mesh_set_static, _int32(mesh, "mesh"))
         elif isinstance(motion, Translation):
-            self._call(lib.dem_mesh_set_translation, int(mesh), _dptr(motion.velocity))
+            self._call(lib.dem_mesh_set_translation, _int32(mesh, "mesh"), _dptr(motion.velocity))
         elif isinstance(motion, Rotation):
-            self._call(lib.dem_mesh_set_rotation, int(mesh), _dptr(motion.origin),
-                       _dptr(motion.axis), float(motion.omega))
+            self._call(lib.dem_mesh_set_rotation, _int32(mesh, "mesh"), _dptr(motion.origin),
+                       _dptr(motion.axis), _real(motion.omega, "Rotation.omega"))
         elif isinstance(motion, BeltMotion):
-            self._call(lib.dem_mesh_set_belt, int(mesh), int(motion.belt), float(motion.s0))
+            self._call(lib.dem_mesh_set_belt, _int32(mesh, "mesh"),
+                       _int32(motion.belt, "BeltMotion.belt"), _real(motion.s0, "BeltMotion.s0"))
         else:
             raise ValueError(f"motion must be None, Translation, Rotation or BeltMotion, got "
                              f"{type(motion).__name__}")
@@ -323,33 +463,44 @@ class Simulation:
             raise ValueError(f"path must be a BeltPath, got {type(path).__name__}")
         rows = path.rows()
         out = ffi.new("int *")
-        origin, u, w = (_vec3(path.origin, "origin"), _vec3(path.u_axis, "u_axis"),
-                        _vec3(path.w_axis, "w_axis"))
+        origin, u, w = path.axes()
         self._call(lib.dem_add_belt, rows.shape[0], _dptr(rows), _dptr(origin), _dptr(u),
-                   _dptr(w), float(speed), float(acceleration), out)
+                   _dptr(w), _real(speed, "speed"), _real(acceleration, "acceleration"), out)
         self._n_belts += 1
         return int(out[0])
 
     def set_belt_speed(self, belt: int, target_speed: float) -> None:
-        self._call(lib.dem_belt_set_speed, int(belt), float(target_speed))
+        self._call(lib.dem_belt_set_speed, _int32(belt, "belt"),
+                   _real(target_speed, "target_speed"))
 
     def belt_state(self, belt: int) -> tuple[float, float]:
         """(displacement since start [m], current speed [m/s])."""
         d, s, length = ffi.new("double *"), ffi.new("double *"), ffi.new("double *")
-        self._call(lib.dem_belt_get_state, int(belt), d, s, length)
+        self._call(lib.dem_belt_get_state, _int32(belt, "belt"), d, s, length)
         return float(d[0]), float(s[0])
 
     def belt_length(self, belt: int) -> float:
         d, s, length = ffi.new("double *"), ffi.new("double *"), ffi.new("double *")
-        self._call(lib.dem_belt_get_state, int(belt), d, s, length)
+        self._call(lib.dem_belt_get_state, _int32(belt, "belt"), d, s, length)
         return float(length[0])
+
+    def belt_frame_of_mesh(self, mesh: int) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+        """Where the core's belt motion has carried the attachment point of ``mesh`` (a mesh
+        with a ``BeltMotion``): its arc length s [m] (not wrapped) and its point, unit tangent
+        and in-plane normal, each (3,) (see ``BeltPath.frames``)."""
+        s = ffi.new("double *")
+        p, t, n = np.zeros(3), np.zeros(3), np.zeros(3)
+        self._call(lib.dem_mesh_get_belt_frame, _int32(mesh, "mesh"), s, _dptr(p), _dptr(t),
+                   _dptr(n))
+        return float(s[0]), p, t, n
 
     def mesh_vertices(self, mesh: int) -> np.ndarray:
         """Current vertices (V, 3) of a mesh."""
         nv, nt = ffi.new("int64_t *"), ffi.new("int64_t *")
-        self._call(lib.dem_mesh_get_counts, int(mesh), nv, nt)
-        out = np.zeros((nv[0], 3))
-        self._call(lib.dem_mesh_get_vertices, int(mesh), nv[0], _dptr(out))
+        with self._lock:  # the count and the copy must see the same mesh
+            self._call(lib.dem_mesh_get_counts, _int32(mesh, "mesh"), nv, nt)
+            out = np.zeros((nv[0], 3))
+            self._call(lib.dem_mesh_get_vertices, int(mesh), nv[0], _dptr(out))
         return out
 
     # ---- sinks ----------------------------------------------------------------------------
@@ -363,22 +514,23 @@ class Simulation:
     def sink_masses(self, sink: int) -> dict[int, float]:
         """Mass [kg] removed by the sink so far, per particle tag."""
         n = ffi.new("int64_t *")
-        self._call(lib.dem_sink_get_count, int(sink), n)
-        tags = np.zeros(n[0], dtype=np.int32)
-        masses = np.zeros(n[0])
-        self._call(lib.dem_sink_get_masses, int(sink), n[0], _iptr(tags), _dptr(masses))
+        with self._lock:  # no step between the count and the copy
+            self._call(lib.dem_sink_get_count, _int32(sink, "sink"), n)
+            tags = np.zeros(n[0], dtype=np.int32)
+            masses = np.zeros(n[0])
+            self._call(lib.dem_sink_get_masses, int(sink), n[0], _iptr(tags), _dptr(masses))
         return {int(t): float(m) for t, m in zip(tags, masses)}
 
     # ---- running and reading ------------------------------------------------------------------
     def step(self, n: int = 1) -> None:
         """Advances ``n`` time steps."""
-        if not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 0:
+        if not isinstance(n, (int, np.integer)) or isinstance(n, bool) or not 0 <= n < 2 ** 63:
             raise ValueError(f"n must be a non-negative integer number of steps, got {n!r}")
         self._call(lib.dem_step, int(n))
 
     def run(self, duration: float) -> None:
         """Advances by ``duration`` seconds (rounded to whole steps)."""
-        if not np.isfinite(duration) or duration < 0:
+        if not np.isfinite(_real(duration, "duration")) or duration < 0:
             raise ValueError(f"duration must be >= 0 s, got {duration!r}")
         self.step(int(round(duration / self.dt)))
 
@@ -390,13 +542,14 @@ class Simulation:
     def extract_atoms(self) -> dict[str, np.ndarray]:
         """Copies of the particle state: x, v, omega (N, 3); radius, mass (N,); type, tag
         (N,) int32; id (N,) int64. Particles are in the core's (cell-sorted) order."""
-        n = self.get_natoms()
-        a = {k: np.zeros((n, 3)) for k in ("x", "v", "omega")}
-        a.update(radius=np.zeros(n), mass=np.zeros(n), type=np.zeros(n, dtype=np.int32),
-                 id=np.zeros(n, dtype=np.int64), tag=np.zeros(n, dtype=np.int32))
-        self._call(lib.dem_get_atoms, n, _dptr(a["x"]), _dptr(a["v"]), _dptr(a["omega"]),
-                   _dptr(a["radius"]), _dptr(a["mass"]), _iptr(a["type"]), _lptr(a["id"]),
-                   _iptr(a["tag"]))
+        with self._lock:  # no step or insertion between the count and the copy
+            n = self.get_natoms()
+            a = {k: np.zeros((n, 3)) for k in ("x", "v", "omega")}
+            a.update(radius=np.zeros(n), mass=np.zeros(n), type=np.zeros(n, dtype=np.int32),
+                     id=np.zeros(n, dtype=np.int64), tag=np.zeros(n, dtype=np.int32))
+            self._call(lib.dem_get_atoms, n, _dptr(a["x"]), _dptr(a["v"]), _dptr(a["omega"]),
+                       _dptr(a["radius"]), _dptr(a["mass"]), _iptr(a["type"]), _lptr(a["id"]),
+                       _iptr(a["tag"]))
         return a
 
     def extract_variable(self, name: str) -> float:
