@@ -60,11 +60,30 @@ class Mat:
     restitution: float = 0.4
     friction: float = 0.5
     rolling_friction: float = 0.0
+    rolling_model: str = "cdt"       # or "epsd2"
+    cohesion: float = 0.0            # SJKR cohesion energy density [J/m^3]
+    tangential_reduce: bool = False  # LIGGGHTS' `tangential_reduce` of sjkr
 
     def ours(self) -> Material:
         return Material(young=self.young, poisson=self.poisson, density=self.density,
                         restitution=self.restitution, friction=self.friction,
-                        rolling_friction=self.rolling_friction, rolling_model="cdt")
+                        rolling_friction=self.rolling_friction, rolling_model=self.rolling_model,
+                        cohesion=self.cohesion)
+
+    def liggghts_models(self) -> tuple[str, str, str]:
+        """(model names after `tangential history`, their keywords, the property fixes)."""
+        models, keywords, props = [], [], []
+        if self.cohesion > 0:
+            models.append("cohesion sjkr")
+            keywords.append(f"tangential_reduce {'on' if self.tangential_reduce else 'off'}")
+            props.append(f"fix m6 all property/global cohesionEnergyDensity peratomtypepair 1 "
+                         f"{self.cohesion!r}")
+        if self.rolling_friction > 0:
+            models.append(f"rolling_friction {self.rolling_model}")
+            keywords.append("torsionTorque on")  # our rolling acts on the full w_i - w_j
+            props.append(f"fix m5 all property/global coefficientRollingFriction "
+                         f"peratomtypepair 1 {self.rolling_friction!r}")
+        return " ".join(models), " ".join(keywords), "\n".join(props)
 
 
 @dataclasses.dataclass
@@ -104,15 +123,12 @@ def render(name: str, **slots) -> str:
 
 
 def script(case_file: str, mat: Mat, dt: float, skin: float, make_box: str, **slots) -> str:
-    rolling = mat.rolling_friction > 0
+    models, keywords, props = mat.liggghts_models()
     head = render("header.in", make_box=make_box, skin=skin, young=mat.young,
                   poisson=mat.poisson, restitution=mat.restitution, friction=mat.friction,
-                  rolling_property=(f"fix m5 all property/global coefficientRollingFriction "
-                                    f"peratomtypepair 1 {mat.rolling_friction!r}" if rolling else ""),
-                  rolling="rolling_friction cdt torsionTorque on" if rolling else "", dt=dt)
+                  properties=props, models=models, keywords=keywords, dt=dt)
     # fix wall/gran takes the model names before `mesh ...` and their keywords after it
-    body = render(case_file, rolling="rolling_friction cdt" if rolling else "",
-                  rolling_keywords="torsionTorque on" if rolling else "", **slots)
+    body = render(case_file, models=models, keywords=keywords, **slots)
     return head + "\n" + body
 
 
@@ -145,7 +161,8 @@ def run_liggghts(text: str, workdir: pathlib.Path, name: str, timeout: float) ->
     print(f"  $ (cd {workdir} && OMP_NUM_THREADS=1 {' '.join(cmd)})", flush=True)
     env = dict(os.environ, OMP_NUM_THREADS="1")
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    p = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=timeout, env=env)
+    p = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, errors="replace",
+                       timeout=timeout, env=env)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     (workdir / f"{name}.screen").write_text(p.stdout + p.stderr)
@@ -197,6 +214,91 @@ def case_restitution(e: float, workdir: pathlib.Path, a) -> Result:
                   f"2 spheres: the rates are per-step overhead")
 
 
+# ---- cohesive spin-down -------------------------------------------------------------------------
+def cohesive_equilibrium_overlap(mat: Mat, r1: float, r2: float) -> float:
+    """Overlap at which the Hertz force of two spheres equals their SJKR cohesion k_c A
+    (bisection, as dem_core/tests/check.h)."""
+    y_eff = mat.young / (2.0 * (1.0 - mat.poisson ** 2))
+    r_eff = r1 * r2 / (r1 + r2)
+
+    def net(o):
+        d = r1 + r2 - o
+        area = -math.pi / 4 * (d - r1 - r2) * (d + r1 - r2) * (d - r1 + r2) * (d + r1 + r2) / (d * d)
+        return 4.0 / 3.0 * y_eff * math.sqrt(r_eff * o) * o - mat.cohesion * area
+
+    lo, hi = 1e-15, 0.5 * min(r1, r2)
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if net(mid) < 0 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+SPIN_DOWN = dict(r=0.005, w0=2.0, dt=1e-6, steps=20000)  # dem_core/tests/test_cohesion.cpp
+
+
+def case_spin_down(reduce: bool, workdir: pathlib.Path, a) -> Result:
+    """Two equal spheres (r 5 mm, E 5 MPa, e 0.5, mu 0.5, k_c 1e5 J/m^3) at their cohesive
+    equilibrium overlap, no gravity; sphere 1 spins at 2 rad/s about y, across the normal:
+    its spin after 0.02 s (friction at a net normal force near zero)."""
+    mat = Mat(restitution=0.5, cohesion=1e5, tangential_reduce=reduce)
+    r, w0, dt, steps = SPIN_DOWN["r"], SPIN_DOWN["w0"], SPIN_DOWN["dt"], SPIN_DOWN["steps"]
+    o = cohesive_equilibrium_overlap(mat, r, r)
+    x1, x2 = -(r - 0.5 * o), r - 0.5 * o
+    lo, hi = (-0.05,) * 3, (0.05,) * 3
+    with Simulation(dt=dt, gravity=(0, 0, 0), domain=(lo, hi), threads=1, skin=0.5 * r,
+                    tangential_reduce=reduce) as sim:
+        t = sim.add_material(mat.ours())
+        sim.add_particles([[x1, 0, 0], [x2, 0, 0]], radius=r, material=t, omega=[[0, w0, 0], [0, 0, 0]])
+        t0 = time.perf_counter()
+        sim.step(steps)
+        el = time.perf_counter() - t0
+        at = sim.extract_atoms()
+        w_ours = float(at["omega"][np.argsort(at["id"])[0], 1])
+    tag = f"spin_down_reduce_{'on' if reduce else 'off'}"
+    data = workdir / f"{tag}.data"
+    write_data(data, [[x1, 0, 0], [x2, 0, 0]], np.zeros((2, 3)), r, mat.density, lo, hi,
+               omega=[[0, w0, 0], [0, 0, 0]])
+    text = script("spin_down.in", mat, dt, 0.5 * r, f"read_data       {data.name}", w0=w0, steps=steps)
+    run = run_liggghts(text, workdir, tag, a.timeout)
+    w_lig = float(run.result().split()[-1])
+    sec, n, atoms = run.loops[-1]
+    return Result(f"spin-down reduce {'on' if reduce else 'off'}", "w_y end [1/s]", w_ours, w_lig,
+                  2 * steps / el, atoms * n / sec, f"w0 = {w0}, overlap {o:.6g} m; 2 spheres")
+
+
+# ---- oblique wall impact -----------------------------------------------------------------------
+WALL_IMPACT = dict(r=0.005, speed=1.0, angle=25.0, dt=1e-6, steps=10000)  # test_wall_contact.cpp
+
+
+def case_wall_impact(workdir: pathlib.Path, a) -> Result:
+    """A sphere (r 5 mm, E 5 MPa, e 0.9, mu 0.5) hits a plane at 1 m/s, 25 deg from the normal,
+    no spin, no gravity: its spin after the impact, which the contact point's arm sets."""
+    mat = Mat(restitution=0.9)
+    r, dt, steps = WALL_IMPACT["r"], WALL_IMPACT["dt"], WALL_IMPACT["steps"]
+    ang = math.radians(WALL_IMPACT["angle"])
+    vx, vz = WALL_IMPACT["speed"] * math.sin(ang), -WALL_IMPACT["speed"] * math.cos(ang)
+    z0 = r + 0.0005
+    lo, hi = (-0.05, -0.05, -0.01), (0.05, 0.05, 0.05)
+    with Simulation(dt=dt, gravity=(0, 0, 0), domain=(lo, hi), threads=1, skin=0.5 * r) as sim:
+        t = sim.add_material(mat.ours())
+        sim.add_plane((0, 0, 0), (0, 0, 1), t)
+        sim.add_particles([[0, 0, z0]], radius=r, material=t, v=[[vx, 0, vz]])
+        t0 = time.perf_counter()
+        sim.step(steps)
+        el = time.perf_counter() - t0
+        at = sim.extract_atoms()
+        w_ours, v_ours = float(at["omega"][0, 1]), at["v"][0]
+    text = script("wall_impact.in", mat, dt, 0.5 * r, region_box(lo, hi), z0=z0, diameter=2 * r,
+                  density=mat.density, speed=WALL_IMPACT["speed"], angle=WALL_IMPACT["angle"],
+                  vx=vx, vz=vz, steps=steps)
+    run = run_liggghts(text, workdir, "wall_impact", a.timeout)
+    words = run.result().split()
+    w_lig, vx_lig, vz_lig = float(words[2]), float(words[4]), float(words[6])
+    sec, n, atoms = run.loops[-1]
+    return Result("wall impact 25 deg", "w_y end [1/s]", w_ours, w_lig, steps / el, atoms * n / sec,
+                  f"v after: ours ({v_ours[0]:.5f}, {v_ours[2]:.5f}) LIG ({vx_lig:.5f}, {vz_lig:.5f}) m/s")
+
+
 # ---- case b: pour/settle box -------------------------------------------------------------------
 BOX_RADIUS, BOX_SPACING, BOX_LAYERS = 0.005, 0.012, 20
 
@@ -216,20 +318,22 @@ def box_state(n: int, seed: int):
     return width, x, v
 
 
-def write_data(path: pathlib.Path, x, v, r, density, lo, hi) -> None:
+def write_data(path: pathlib.Path, x, v, r, density, lo, hi, omega=None) -> None:
     n = len(x)
     x, v = np.asarray(x, dtype=float).tolist(), np.asarray(v, dtype=float).tolist()
-    lo, hi, r, density = [float(c) for c in lo], [float(c) for c in hi], float(r), float(density)
+    w = np.zeros((n, 3)).tolist() if omega is None else np.asarray(omega, dtype=float).tolist()
+    r = np.broadcast_to(np.asarray(r, dtype=float), (n,)).tolist()
+    lo, hi, density = [float(c) for c in lo], [float(c) for c in hi], float(density)
     with open(path, "w") as f:
-        f.write(f"afrlift box case: {n} spheres\n\n{n} atoms\n1 atom types\n\n")
+        f.write(f"afrlift case: {n} spheres\n\n{n} atoms\n1 atom types\n\n")
         for ax, name in enumerate("xyz"):
             f.write(f"{lo[ax]!r} {hi[ax]!r} {name}lo {name}hi\n")
         f.write("\nAtoms\n\n")
         for i in range(n):
-            f.write(f"{i + 1} 1 {2 * r!r} {density!r} {x[i][0]!r} {x[i][1]!r} {x[i][2]!r}\n")
+            f.write(f"{i + 1} 1 {2 * r[i]!r} {density!r} {x[i][0]!r} {x[i][1]!r} {x[i][2]!r}\n")
         f.write("\nVelocities\n\n")
         for i in range(n):
-            f.write(f"{i + 1} {v[i][0]!r} {v[i][1]!r} {v[i][2]!r} 0.0 0.0 0.0\n")
+            f.write(f"{i + 1} {v[i][0]!r} {v[i][1]!r} {v[i][2]!r} {w[i][0]!r} {w[i][1]!r} {w[i][2]!r}\n")
 
 
 def box_steps(n: int, a) -> int:
@@ -484,7 +588,8 @@ def read_dump(path: pathlib.Path) -> np.ndarray:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="smaller N, fewer steps")
-    ap.add_argument("--cases", default="restitution,box,heap", help="comma list of restitution, box, heap")
+    ap.add_argument("--cases", default="restitution,spin_down,wall_impact,box,heap",
+                    help="comma list of restitution, spin_down, wall_impact, box, heap")
     ap.add_argument("--box-n", default=None, help="comma list of N for the box (default 2000,10000,50000; quick 500,2000)")
     ap.add_argument("--box-steps", type=int, default=0, help="steps per timed segment (default by N)")
     ap.add_argument("--box-warmup", type=int, default=0, help="untimed steps first (default 6000, quick 3000)")
@@ -502,6 +607,10 @@ def main(argv=None) -> int:
     jobs: list[tuple[str, Callable[[], Result]]] = []
     if "restitution" in cases:
         jobs += [(f"restitution {e}", (lambda e=e: case_restitution(e, workdir, a))) for e in (0.2, 0.5, 0.9)]
+    if "spin_down" in cases:
+        jobs += [(f"spin-down reduce {r}", (lambda r=r: case_spin_down(r, workdir, a))) for r in (False, True)]
+    if "wall_impact" in cases:
+        jobs.append(("wall impact", lambda: case_wall_impact(workdir, a)))
     if "box" in cases:
         ns = [int(n) for n in (a.box_n or ("500,2000" if a.quick else "2000,10000,50000")).split(",")]
         jobs += [(f"box {n}", (lambda n=n: case_box(n, workdir, a))) for n in ns]

@@ -19,7 +19,7 @@ extern "C" {
 #endif
 
 /* CDEF-BEGIN */
-#define DEM_ABI_VERSION 1
+#define DEM_ABI_VERSION 2
 
 #define DEM_OK 0
 #define DEM_ERR_ARGUMENT 1
@@ -54,6 +54,7 @@ int dem_add_material(dem_sim* sim, double young, double poisson, double density,
                      int rolling_model, double cohesion, int* out_type);
 int dem_set_pair(dem_sim* sim, int type_a, int type_b, double restitution, double friction,
                  double rolling_friction, double cohesion);
+int dem_set_tangential_reduce(dem_sim* sim, int enabled);
 int dem_set_air(dem_sim* sim, int enabled, double density, double viscosity,
                 const double* velocity);
 

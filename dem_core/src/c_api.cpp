@@ -153,6 +153,14 @@ int dem_set_pair(dem_sim* h, int a, int b, double restitution, double friction,
   return guarded(h, [&](dem::Simulation& s) { s.set_pair(a, b, restitution, friction, rolling_friction, cohesion); });
 }
 
+int dem_set_tangential_reduce(dem_sim* h, int enabled) {
+  return guarded(h, [&](dem::Simulation& s) {
+    if (enabled != 0 && enabled != 1)
+      throw dem::argument_error("tangential_reduce = " + std::to_string(enabled) + " is invalid: allowed 0 (off, LIGGGHTS' default) or 1 (on)");
+    s.set_tangential_reduce(enabled == 1);
+  });
+}
+
 int dem_set_air(dem_sim* h, int enabled, double density, double viscosity, const double* velocity) {
   return guarded(h, [&](dem::Simulation& s) {
     dem::Air air;

@@ -38,7 +38,7 @@ struct ContactOutput {
   Vec3 force;     // on i (j receives -force)
   Vec3 torque_i;
   Vec3 torque_j;
-  Vec3 rolling = Vec3::Zero();  // cdt torque on i (j receives -rolling), resolved per particle
+  Vec3 rolling = Vec3::Zero();  // cdt torque on i (j receives -rolling), see rolling_static.h
   double rolling_capacity = 0.0;  // cdt: the most the contact resists rolling with [N m]
   static ContactOutput zero() {
     return {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), 0.0};
@@ -51,11 +51,17 @@ __attribute__((always_inline)) inline ContactOutput contact_force(const ContactI
   const double vn = c.v_rel.dot(c.n);
   const double fn_elastic = k.kn * c.overlap;
   double fn = fn_elastic - k.gamma_n * vn;
-  if (p.cohesion > 0.0) fn -= sjkr_force(p.cohesion, c.area);
+  // The Coulomb limit takes |Fn| without the cohesion (LIGGGHTS' default), or with it under
+  // `tangential_reduce` (see PairParams).
+  double fn_limit = fn;
+  if (p.cohesion > 0.0) {
+    fn -= sjkr_force(p.cohesion, c.area);
+    if (p.tangential_reduce) fn_limit = fn;
+  }
 
   const Vec3 vt = c.v_rel - vn * c.n;
   const Vec3 ft = tangential_history_force(h.shear, vt, c.n, k.kt, k.gamma_t, p.friction,
-                                           std::fabs(fn), dt);
+                                           std::fabs(fn_limit), dt);
   ContactOutput out;
   out.force = fn * c.n + ft;
   const Vec3 nxft = c.n.cross(ft);

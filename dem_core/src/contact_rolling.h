@@ -4,9 +4,9 @@
 //  cdt:   T = -mu_r |Fn_el| R* w_r / |w_r|, a constant directional torque, while the contact
 //         rolls. CDT alone cannot hold a sphere at rest (at w_r = 0 its direction is undefined
 //         and it flips the rotation back and forth: the chatter it is known for), so each contact
-//         also reports its capacity mu_r |Fn_el| R*, and the particle resolves the static case
-//         itself (see rolling_static.h): when the capacities of all its contacts can stop its
-//         rotation relative to its neighbours within a step, they do, exactly.
+//         also reports its capacity mu_r |Fn_el| R*, and the static case is resolved contact by
+//         contact once every other torque is known (see rolling_static.h): a contact that can
+//         stop its relative rotation within a step does, with equal and opposite torques.
 //  epsd2: an elastic-plastic spring on the relative rotation, k_r = k_t R*^2 (Iwashita & Oda),
 //         increments -k_r w_r dt, capped at mu_r |Fn_el| R*; no viscous part.
 #pragma once

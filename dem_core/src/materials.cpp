@@ -87,6 +87,11 @@ void MaterialTable::set_pair(int a, int b, double restitution, double friction, 
   rebuild_pairs();
 }
 
+void MaterialTable::set_tangential_reduce(bool on) {
+  tangential_reduce_ = on;
+  rebuild_pairs();
+}
+
 void MaterialTable::rebuild_pairs() {
   const int n = size();
   pairs_.assign(static_cast<size_t>(n) * n, PairParams{});
@@ -107,6 +112,7 @@ void MaterialTable::rebuild_pairs() {
         }
       }
       pairs_[a * n + b] = mix(ma, mb, e, mu, mur, coh);
+      pairs_[a * n + b].tangential_reduce = tangential_reduce_;
     }
   }
 }

@@ -34,6 +34,10 @@ struct PairParams {
   double rolling = 0.0;    // rolling friction coefficient
   RollingModel rolling_model = RollingModel::kCdt;
   double cohesion = 0.0;   // SJKR energy density
+  // LIGGGHTS' `cohesion sjkr tangential_reduce`: off (its default), the Coulomb limit of the
+  // tangential force is mu |Fn| with Fn the Hertz force and its damping; on, mu |Fn - k_c A|,
+  // the cohesion included (which leaves a contact at its cohesive equilibrium no friction).
+  bool tangential_reduce = false;
 };
 
 // Validates a material; throws dem::Error naming the bad field.
@@ -46,6 +50,7 @@ class MaterialTable {
   int add(const Material& m);  // returns the new type id
   void set_pair(int a, int b, double restitution, double friction, double rolling,
                 double cohesion);  // a negative value keeps the current one
+  void set_tangential_reduce(bool on);  // every pair, as LIGGGHTS' pair-style setting
   int size() const { return static_cast<int>(materials_.size()); }
   const Material& material(int t) const { return materials_[t]; }
   const PairParams& pair(int a, int b) const { return pairs_[a * size() + b]; }
@@ -60,6 +65,7 @@ class MaterialTable {
   std::vector<Material> materials_;
   std::vector<Override> overrides_;
   std::vector<PairParams> pairs_;
+  bool tangential_reduce_ = false;
 };
 
 }  // namespace dem

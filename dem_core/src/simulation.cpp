@@ -340,6 +340,7 @@ void Simulation::rebuild() {
   carry_pair_history(sorted_keys, sorted_hist);
   const size_t np = pair_i_.size();
   pair_touch_.assign(np, 1);  // so the first force pass clears the history of any pair apart
+  pair_capacity_.assign(np, 0.0);
   plan_pair_chunks();
 
   bin_walls(statics_dirty_);
@@ -641,11 +642,12 @@ void Simulation::step(int64_t n) {
 void Simulation::compute_forces() {
   pair_forces();
   particle_forces();
+  pair_rolling();
 }
 
 void Simulation::pair_forces() {
   const int nc = static_cast<int>(chunk_lo_.size());
-  const PairSums zero{Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), 0.0};
+  const PairSums zero{Vec3::Zero(), Vec3::Zero(), 0.0};
   // Chunks go to whichever thread is free (contacts are denser at the bottom of a bed); the
   // result does not depend on which thread sums a chunk.
 #pragma omp parallel for schedule(dynamic, 1)
@@ -662,6 +664,7 @@ void Simulation::pair_forces() {
       if (dist2 >= rs * rs || dist2 == 0.0) {
         if (pair_touch_[k]) pair_hist_[k].reset();  // a contact that just ended forgets its history
         pair_touch_[k] = 0;
+        pair_capacity_[k] = 0.0;
         continue;
       }
       pair_touch_[k] = 1;
@@ -694,13 +697,10 @@ void Simulation::pair_forces() {
       si.torque += o.torque_i;
       sj.force -= o.force;
       sj.torque += o.torque_j;
+      pair_capacity_[k] = o.rolling_capacity;
       if (o.rolling_capacity > 0.0) {
-        si.rolling += o.rolling;
         si.capacity += o.rolling_capacity;
-        si.w_ref += o.rolling_capacity * wj;
-        sj.rolling -= o.rolling;
         sj.capacity += o.rolling_capacity;
-        sj.w_ref += o.rolling_capacity * wi;
       }
     }
   }
@@ -709,33 +709,73 @@ void Simulation::pair_forces() {
 void Simulation::particle_forces() {
   const int64_t n = static_cast<int64_t>(p_.size());
   const int nc = static_cast<int>(chunk_lo_.size());
-#pragma omp parallel for schedule(static)
+  if (w_free_.cols() != n) {
+    w_free_.resize(3, n);
+    capacity_.resize(n);
+  }
+  bool any_pair_capacity = false;
+#pragma omp parallel for schedule(static) reduction(|| : any_pair_capacity)
   for (int64_t i = 0; i < n; ++i) {
     Vec3 f = p_.mass[i] * gravity_;
     if (air_.enabled) f += drag_force(air_, p_.v.col(i), p_.radius[i]);
     Vec3 t = Vec3::Zero();
-    Vec3 roll = Vec3::Zero(), w_ref = Vec3::Zero();
-    double capacity = 0.0;
+    double pair_capacity = 0.0;
     for (int ch = 0; ch < nc; ++ch) {
       if (i < chunk_lo_[ch] || i >= chunk_hi_[ch]) continue;
       const PairSums& s = pair_sums_[chunk_offset_[ch] + (i - chunk_lo_[ch])];
       f += s.force;
       t += s.torque;
-      roll += s.rolling;
-      capacity += s.capacity;
-      w_ref += s.w_ref;
+      pair_capacity += s.capacity;
     }
-    wall_contacts(static_cast<int>(i), f, t, roll, capacity, w_ref);
-    if (capacity > 0.0)
-      t += resolve_cdt_rolling(p_.omega.col(i), w_ref / capacity, t, roll, capacity,
-                               p_.inv_inertia[i], dt_);
+    CdtWallSums walls;
+    wall_contacts(static_cast<int>(i), f, t, walls);
+    const double capacity = pair_capacity + walls.capacity;
+    if (capacity > 0.0) {
+      const Vec3 w_free = p_.omega.col(i) + dt_ * p_.inv_inertia[i] * t;
+      w_free_.col(i) = w_free;
+      capacity_[i] = capacity;
+      any_pair_capacity = any_pair_capacity || pair_capacity > 0.0;
+      t += cdt_wall_torque(w_free, capacity, p_.inv_inertia[i], walls, dt_);
+    }
     p_.force.col(i) = f;
     p_.torque.col(i) = t;
   }
+  any_pair_capacity_ = any_pair_capacity;
 }
 
-void Simulation::wall_contacts(int i, Vec3& force, Vec3& torque, Vec3& roll,
-                               double& capacity, Vec3& w_ref) {
+void Simulation::pair_rolling() {
+  if (!any_pair_capacity_) return;
+  const int nc = static_cast<int>(chunk_lo_.size());
+  const PairSums zero{Vec3::Zero(), Vec3::Zero(), 0.0};
+  // Summed per chunk and then per particle in chunk order, as the pair forces.
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int ch = 0; ch < nc; ++ch) {
+    PairSums* sums = pair_sums_.data() + chunk_offset_[ch];
+    const int base = chunk_lo_[ch];
+    std::fill(sums, sums + (chunk_hi_[ch] - base), zero);
+    for (int64_t k = chunk_start_[ch]; k < chunk_start_[ch + 1]; ++k) {
+      const double capacity = pair_capacity_[k];
+      if (capacity <= 0.0) continue;
+      const int i = pair_i_[k], j = pair_j_[k];
+      const Vec3 tr = cdt_pair_torque(w_free_.col(i), w_free_.col(j), capacity_[i], capacity_[j],
+                                      p_.inv_inertia[i], p_.inv_inertia[j], capacity,
+                                      p_.omega.col(i) - p_.omega.col(j), dt_);
+      sums[i - base].torque += tr;
+      sums[j - base].torque -= tr;
+    }
+  }
+  const int64_t n = static_cast<int64_t>(p_.size());
+#pragma omp parallel for schedule(static)
+  for (int64_t i = 0; i < n; ++i) {
+    if (capacity_[i] <= 0.0) continue;
+    for (int ch = 0; ch < nc; ++ch) {
+      if (i < chunk_lo_[ch] || i >= chunk_hi_[ch]) continue;
+      p_.torque.col(i) += pair_sums_[chunk_offset_[ch] + (i - chunk_lo_[ch])].torque;
+    }
+  }
+}
+
+void Simulation::wall_contacts(int i, Vec3& force, Vec3& torque, CdtWallSums& rolling) {
   WallSlot* slots = &wall_slots_[static_cast<size_t>(i) * kWallSlots];
   const Vec3 x = p_.x.col(i);
   const double r = p_.radius[i];
@@ -813,7 +853,10 @@ void Simulation::wall_contacts(int i, Vec3& force, Vec3& torque, Vec3& roll,
     c.overlap = r - cw.dist;
     c.r_eff = r;
     c.m_eff = p_.mass[i];
-    c.arm_i = cw.dist;
+    // The contact point halfway into the overlap, as LIGGGHTS' default surface model and as
+    // between two spheres: Y* treats the wall as an elastic body, and a wall of the
+    // particle's material takes half the deformation (a rigid one would put it at r - overlap).
+    c.arm_i = r - 0.5 * c.overlap;
     c.arm_j = 0.0;
     const PairParams& pp = materials_.pair(p_.type[i], m.type);
     c.area = pp.cohesion > 0.0 ? contact_area_wall(c.overlap, r) : 0.0;
@@ -824,9 +867,9 @@ void Simulation::wall_contacts(int i, Vec3& force, Vec3& torque, Vec3& roll,
     const ContactOutput out = contact_force(c, pp, dt_, next[k].history);
     force += out.force;
     torque += out.torque_i;
-    roll += out.rolling;
-    capacity += out.rolling_capacity;
-    w_ref += out.rolling_capacity * w_wall;
+    rolling.rolling += out.rolling;
+    rolling.capacity += out.rolling_capacity;
+    rolling.w_ref += out.rolling_capacity * w_wall;
   }
   for (int s = 0; s < kWallSlots; ++s) slots[s] = s < nc ? next[s] : WallSlot{};
   wall_in_use_[i] = 1;

@@ -18,6 +18,7 @@
 #include "mesh.h"
 #include "neighbour_grid.h"
 #include "particles.h"
+#include "rolling_static.h"
 #include "sinks.h"
 #include "wall_contacts.h"
 
@@ -48,6 +49,7 @@ class Simulation {
   void set_pair(int a, int b, double e, double mu, double mur, double coh) {
     materials_.set_pair(a, b, e, mu, mur, coh);
   }
+  void set_tangential_reduce(bool on) { materials_.set_tangential_reduce(on); }
   void set_air(const Air& air);
   std::vector<int64_t> add_particles(int64_t n, const double* x, const double* radius,
                                      const int* type, const double* v, const double* omega,
@@ -87,10 +89,10 @@ class Simulation {
   bool scan_after_drift();  // checks, sinks; returns true when a rebuild is due
   void compute_forces();
   void pair_forces();
-  void particle_forces();  // pair sums, walls, gravity, drag
-  // Adds particle i's wall contacts; cdt rolling goes to the three rolling accumulators.
-  void wall_contacts(int i, Vec3& force, Vec3& torque, Vec3& roll, double& capacity,
-                     Vec3& w_ref);
+  void particle_forces();  // pair sums, walls, gravity, drag; cdt rolling against walls
+  void pair_rolling();     // cdt rolling of the pair contacts (needs particle_forces' torques)
+  // Adds particle i's wall contacts; their cdt rolling goes to the wall accumulators.
+  void wall_contacts(int i, Vec3& force, Vec3& torque, CdtWallSums& rolling);
   void update_walls();
   std::vector<int64_t> insert(const InsertRequest& req, const Vec3& lo, const Vec3& hi,
                               int inside_mesh);
@@ -137,14 +139,21 @@ class Simulation {
   // chunk order. There are kPairChunks chunks for 1 to kPairChunks threads (more threads get one
   // chunk each), so 1 to kPairChunks threads give the same bits; no per-pair record, no gather.
   struct PairSums {
-    Vec3 force, torque, rolling, w_ref;
-    double capacity;
+    Vec3 force, torque;
+    double capacity;  // sum of the cdt capacities of the particle's pair contacts
   };
   static constexpr int kPairChunks = 8;
   std::vector<PairSums> pair_sums_;
   std::vector<int64_t> chunk_start_;       // chunk c holds pairs [chunk_start_[c], chunk_start_[c+1])
   std::vector<int> chunk_lo_, chunk_hi_;   // ... and touches particles [chunk_lo_[c], chunk_hi_[c])
   std::vector<int64_t> chunk_offset_;      // ... whose sums start at pair_sums_[chunk_offset_[c]]
+  // cdt rolling (rolling_static.h): each pair's capacity at the last force pass (0: apart or
+  // not cdt), and per particle the angular velocity its other torques would give after a step
+  // and the capacity of all its cdt contacts.
+  std::vector<double> pair_capacity_;
+  bool any_pair_capacity_ = false;
+  Vec3Array w_free_;
+  std::vector<double> capacity_;
   std::vector<TriangleRef> tri_refs_;      // global triangle id -> (mesh, tri)
   CellIndex static_bins_;                  // static triangles by cell (rebuilt when they change)
   // Triangles within reach (r + skin) of each particle at the last build, static and moving

@@ -78,4 +78,23 @@ inline int add_plate(dem::Simulation& s, double cx, double cy, double z0, double
   return s.add_mesh(4, v, 2, t, type);
 }
 
+// Overlap at which the Hertz force of two spheres of material m (radii r1, r2) equals their
+// SJKR cohesion k_c A: the resting state of a free cohesive pair (bisection; the net normal
+// force is attractive below it and repulsive above it).
+inline double cohesive_equilibrium_overlap(const dem::Material& m, double r1, double r2) {
+  dem::MaterialTable table;
+  table.add(m);
+  const double y_eff = table.pair(0, 0).y_eff, r_eff = r1 * r2 / (r1 + r2);
+  auto net = [&](double overlap) {
+    const double hertz = 4.0 / 3.0 * y_eff * std::sqrt(r_eff * overlap) * overlap;
+    return hertz - m.cohesion * dem::contact_area_spheres(r1 + r2 - overlap, r1, r2);
+  };
+  double lo = 1e-15, hi = 0.5 * std::min(r1, r2);
+  for (int k = 0; k < 200; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (net(mid) < 0.0 ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
 }  // namespace check

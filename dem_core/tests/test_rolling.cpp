@@ -1,5 +1,7 @@
 // Rolling resistance: with cdt (and epsd2) rolling friction mu_r, a sphere stays at rest on an
 // incline with tan(theta) below mu_r and rolls above it; the threshold is found within 1 deg.
+// Rolling torques are couples between the two spheres of a contact, equal and opposite: a free
+// pair keeps its angular momentum, in cdt's static branch too.
 #include "check.h"
 
 using dem::Vec3;
@@ -17,7 +19,47 @@ static double distance_on_incline(double theta_deg, double mu_r, dem::RollingMod
   return s.particles().x(0, 0) - x0;
 }
 
+// Total angular momentum about the origin, sum of I w + m x cross v, of every particle.
+static Vec3 angular_momentum(const dem::Simulation& s) {
+  const dem::Particles& p = s.particles();
+  Vec3 l = Vec3::Zero();
+  for (size_t i = 0; i < p.size(); ++i)
+    l += p.omega.col(i) / p.inv_inertia[i] + p.mass[i] * Vec3(p.x.col(i)).cross(Vec3(p.v.col(i)));
+  return l;
+}
+
+// A free pair of unequal spheres (r 5 and 2.5 mm) held together by SJKR cohesion at their
+// equilibrium overlap, no gravity, no sliding friction, mu_r = 0.3; the big one spins slowly
+// about an axis across the contact normal. Only the rolling couple acts between them, so the
+// pair's angular momentum stays what it was, and once their relative rotation has stopped
+// they spin together at w0 I1 / (I1 + I2).
+static void free_pair_keeps_angular_momentum(dem::RollingModel model, const char* name) {
+  dem::Material m = check::material(0.5, 0.0, 0.3, 700.0, 5e6, model);
+  m.cohesion = 1e5;
+  const double r1 = 0.005, r2 = 0.0025, w0 = 0.002;
+  const double overlap = check::cohesive_equilibrium_overlap(m, r1, r2);
+  dem::Simulation s(1e-5, Vec3::Zero(), Vec3(-0.05, -0.05, -0.05), Vec3(0.05, 0.05, 0.05), {false, false, false}, 1);
+  const int t = s.add_material(m);
+  check::add_one(s, Vec3(-r1, 0, 0), r1, t, Vec3::Zero(), Vec3(0, 0, w0));
+  check::add_one(s, Vec3(r2 - overlap, 0, 0), r2, t);
+  s.step(1);
+  const Vec3 l0 = Vec3(0, 0, w0 / s.particles().inv_inertia[0]);
+  s.step(20000);  // 0.2 s
+  char what[160];
+  std::snprintf(what, sizeof what, "%s: free cohesive pair, |L - L0| / |L0| after 0.2 s", name);
+  check::abs_near(what, (angular_momentum(s) - l0).norm() / l0.norm(), 0.0, 1e-9);
+  if (model != dem::RollingModel::kCdt) return;  // epsd2 is a spring without damping: it rings
+  const dem::Particles& p = s.particles();
+  const double i1 = 1.0 / p.inv_inertia[0], i2 = 1.0 / p.inv_inertia[1];
+  std::snprintf(what, sizeof what, "%s: the pair spins together at w0 I1 / (I1 + I2) [rad/s]", name);
+  check::near(what, p.omega(2, 0), w0 * i1 / (i1 + i2), 1e-3);
+  std::snprintf(what, sizeof what, "%s: ... and so does the small sphere [rad/s]", name);
+  check::near(what, p.omega(2, 1), w0 * i1 / (i1 + i2), 1e-3);
+}
+
 int main() {
+  free_pair_keeps_angular_momentum(dem::RollingModel::kCdt, "cdt");
+  free_pair_keeps_angular_momentum(dem::RollingModel::kEpsd2, "epsd2");
   const double mu_r = 0.2, critical = std::atan(mu_r) * 180.0 / dem::kPi;  // 11.31 deg
   for (auto model : {dem::RollingModel::kCdt, dem::RollingModel::kEpsd2}) {
     const char* name = model == dem::RollingModel::kCdt ? "cdt" : "epsd2";

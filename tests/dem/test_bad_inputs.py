@@ -47,6 +47,15 @@ def test_material_values_are_checked_by_name():
         Material(young=1e6, poisson=0.3, density=1000, rolling_model="abc")
 
 
+def test_tangential_reduce_must_be_a_boolean():
+    with pytest.raises(ValueError, match=r"tangential_reduce must be True or False, got 1"):
+        Simulation(dt=1e-5, tangential_reduce=1)
+    sim, _ = make()
+    from afrlift.dem._library import lib
+    with pytest.raises(ValueError, match=r"tangential_reduce = 2 is invalid: allowed 0 \(off"):
+        sim._call(lib.dem_set_tangential_reduce, 2)
+
+
 def test_mesh_with_bad_vertex_index_is_refused():
     sim, t = make()
     with pytest.raises(ValueError, match=r"triangles\[0\] refers to vertex 5"):

@@ -115,3 +115,37 @@ def test_extract_variable_knows_kinetic_energy(wood):
         assert sim.extract_variable("ke") == pytest.approx(0.5 * m + 0.5 * 0.4 * m * 1e-4 * 100)
         with pytest.raises(ValueError, match="unknown variable 'nope'"):
             sim.extract_variable("nope")
+
+
+def _cohesive_equilibrium_overlap(young, poisson, cohesion, r):
+    """Overlap of two equal spheres at which Hertz balances SJKR (bisection)."""
+    y_eff, r_eff = young / (2 * (1 - poisson ** 2)), r / 2
+
+    def net(o):
+        d = 2 * r - o
+        area = -np.pi / 4 * (d - 2 * r) * d * d * (d + 2 * r) / (d * d)
+        return 4 / 3 * y_eff * np.sqrt(r_eff * o) * o - cohesion * area
+
+    lo, hi = 1e-15, 0.5 * r
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if net(mid) < 0 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+@pytest.mark.parametrize("reduce, expected", [(False, 1.28871503464885), (True, 2.0)])
+def test_cohesive_pair_spin_down_follows_liggghts_tangential_reduce(reduce, expected):
+    # dem_core/tests/test_cohesion.cpp's case: LIGGGHTS-PUBLIC 3.8.0 gives 1.28871503464885
+    # rad/s with its default (reduce off); with reduce on no friction is left at equilibrium.
+    r = 0.005
+    mat = Material(young=5e6, poisson=0.3, density=700.0, restitution=0.5, friction=0.5,
+                   cohesion=1e5)
+    o = _cohesive_equilibrium_overlap(5e6, 0.3, 1e5, r)
+    with Simulation(dt=1e-6, gravity=(0, 0, 0), domain=((-0.05,) * 3, (0.05,) * 3), skin=0.5 * r,
+                    tangential_reduce=reduce) as sim:
+        t = sim.add_material(mat)
+        sim.add_particles([[-(r - o / 2), 0, 0], [r - o / 2, 0, 0]], radius=r, material=t,
+                          omega=[[0, 2.0, 0], [0, 0, 0]])
+        sim.step(20000)
+        at = sim.extract_atoms()
+        assert at["omega"][np.argsort(at["id"])[0], 1] == pytest.approx(expected, rel=1e-6)

@@ -9,7 +9,7 @@ import cffi
 
 from afrlift.dem._cdef import CDEF
 
-ABI_VERSION = 1
+ABI_VERSION = 2
 
 # OpenMP threads that spin at barriers without end starve each other when the cores are shared
 # (many simulations side by side, as A3C runs them): 2 threads measured up to 50x slower than 1.

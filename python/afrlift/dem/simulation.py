@@ -110,6 +110,10 @@ class Simulation:
     max_dt_fraction, max_speed, hertz_velocity : the limits above; a particle faster than
         ``max_speed`` [m/s] stops the run as blown up; ``hertz_velocity`` is the impact speed
         of the Hertz-time estimate.
+    tangential_reduce : LIGGGHTS' ``cohesion sjkr tangential_reduce``, for every contact. False
+        (LIGGGHTS' default): the Coulomb limit of the tangential force is mu |Fn| with Fn the
+        Hertz force and its damping; True: mu |Fn - k_c A|, the SJKR cohesion included, which
+        leaves a contact at its cohesive equilibrium without friction.
 
     Examples
     --------
@@ -124,8 +128,11 @@ class Simulation:
                  domain=((0.0, 0.0, 0.0), (1.0, 1.0, 1.0)),
                  periodic: Sequence[bool] = (False, False, False), threads: int = 1,
                  skin: Optional[float] = None, max_dt_fraction: float = 0.3,
-                 max_speed: float = 100.0, hertz_velocity: float = 2.0) -> None:
+                 max_speed: float = 100.0, hertz_velocity: float = 2.0,
+                 tangential_reduce: bool = False) -> None:
         self._h = None
+        if not isinstance(tangential_reduce, (bool, np.bool_)):
+            raise ValueError(f"tangential_reduce must be True or False, got {tangential_reduce!r}")
         if not isinstance(threads, (int, np.integer)) or isinstance(threads, bool):
             raise ValueError(f"threads must be an integer, got {threads!r}")
         try:
@@ -152,6 +159,7 @@ class Simulation:
         if skin is not None:
             self._call(lib.dem_set_skin, float(skin))
         self._call(lib.dem_set_limits, float(max_dt_fraction), float(max_speed), float(hertz_velocity))
+        self._call(lib.dem_set_tangential_reduce, int(bool(tangential_reduce)))
 
     # ---- lifecycle ---------------------------------------------------------------------
     def close(self) -> None:
