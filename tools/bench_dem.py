@@ -17,6 +17,7 @@ thread on oversubscribed cores, OMP_WAIT_POLICY=passive 1.5x instead of 1.9x on 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import pathlib
 import sys
@@ -27,11 +28,30 @@ import numpy as np  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
-sys.path.insert(0, str(ROOT / "tools"))
 
-from afrlift.dem import Simulation  # noqa: E402
+from afrlift.dem import Material, Simulation  # noqa: E402
 from afrlift.dem._library import lib  # noqa: E402
-from compare_liggghts import BOX_RADIUS, GRAVITY, Mat, box_state  # noqa: E402
+
+GRAVITY = 9.81
+# The box of tools/compare_liggghts.py (its box_state and material, repeated here so that a
+# tool does not import another): spheres of radius BOX_RADIUS on a jittered lattice.
+BOX_RADIUS, BOX_SPACING, BOX_LAYERS = 0.005, 0.012, 20
+WOOD = Material(young=5e6, poisson=0.3, density=700.0, restitution=0.4, friction=0.5)
+
+
+def box_state(n: int, seed: int):
+    """A jittered lattice of n spheres (about BOX_LAYERS layers) in a square box, random
+    small velocities; returns (width, x (n,3), v (n,3)); the same as compare_liggghts'."""
+    side = math.ceil(math.sqrt(n / BOX_LAYERS))
+    width = side * BOX_SPACING
+    k = np.arange(n)
+    ix, iy, iz = k % side, (k // side) % side, k // (side * side)
+    x = np.stack([(ix + 0.5) * BOX_SPACING, (iy + 0.5) * BOX_SPACING,
+                  BOX_RADIUS + 0.001 + iz * BOX_SPACING], axis=1).astype(float)
+    rng = np.random.default_rng(seed)
+    x += rng.uniform(-0.0009, 0.0009, size=x.shape)
+    v = rng.uniform(-0.05, 0.05, size=x.shape)
+    return width, x, v
 
 
 def load() -> float:
@@ -48,7 +68,7 @@ def bench(n: int, warmup: int, steps: int, repeats: int, threads=(1, 2), seed: i
     loads = []
     with Simulation(dt=5e-5, gravity=(0, 0, -GRAVITY), domain=(lo, hi), threads=max(threads),
                     skin=0.5 * BOX_RADIUS) as sim:
-        t = sim.add_material(Mat().ours())
+        t = sim.add_material(WOOD)
         for point, normal in (((0, 0, 0), (1, 0, 0)), ((width, 0, 0), (-1, 0, 0)),
                               ((0, 0, 0), (0, 1, 0)), ((0, width, 0), (0, -1, 0)),
                               ((0, 0, 0), (0, 0, 1))):

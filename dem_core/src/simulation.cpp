@@ -506,17 +506,42 @@ void Simulation::update_walls() {
   for (Mesh& m : meshes_) m.update(time_, belts_);
 }
 
+bool Simulation::healthy(const Vec3& x, const Vec3& v) const {
+  bool ok = finite3(x) && finite3(v) && v.squaredNorm() <= max_speed_ * max_speed_;
+  for (int k = 0; k < 3; ++k) ok &= periodic_[k] || (x[k] >= lo_[k] && x[k] <= hi_[k]);
+  return ok;
+}
+
+int64_t Simulation::first_unhealthy() const {
+  int64_t bad = -1;
+  for (int64_t i = 0; i < static_cast<int64_t>(p_.size()); ++i)
+    if (!healthy(p_.x.col(i), p_.v.col(i)) && (bad < 0 || p_.id[i] < p_.id[bad])) bad = i;
+  return bad;
+}
+
+void Simulation::report_unhealthy(int64_t bad) const {
+  const Vec3 x = p_.x.col(bad), v = p_.v.col(bad);
+  std::ostringstream s;
+  s << "particle id " << p_.id[bad] << " at t = " << time_ << " s (step " << steps_ << ") ";
+  if (!finite3(x) || !finite3(v)) {
+    s << "has a non-finite state (x = " << vec_str(x) << ", v = " << vec_str(v)
+      << "): the run blew up; reduce dt";
+    throw Error(DEM_ERR_BLOWUP, s.str());
+  }
+  if (v.squaredNorm() > max_speed_ * max_speed_) {
+    s << "moves at " << v.norm() << " m/s, above max_speed = " << max_speed_
+      << " m/s: the run blew up (too large dt or overlapping particles); reduce dt";
+    throw Error(DEM_ERR_BLOWUP, s.str());
+  }
+  s << "left the domain " << vec_str(lo_) << ".." << vec_str(hi_) << " at x = " << vec_str(x)
+    << "; put a sink where particles leave";
+  throw Error(DEM_ERR_LOST, s.str());
+}
+
 bool Simulation::scan_after_drift() {
   const int64_t n = static_cast<int64_t>(p_.size());
   double max_d2 = 0.0;
   int flagged = 0;  // some particle is in a sink, lost or blown up: found again below
-  const double vmax2 = max_speed_ * max_speed_;
-  // finite, not too fast, and inside the domain along every axis that is not periodic
-  auto healthy = [&](const Vec3& x, const Vec3& v) {
-    bool ok = finite3(x) && finite3(v) && v.squaredNorm() <= vmax2;
-    for (int k = 0; k < 3; ++k) ok &= periodic_[k] || (x[k] >= lo_[k] && x[k] <= hi_[k]);
-    return ok;
-  };
   // The common case (nothing flagged) is one branch-free pass; the rare one a serial second.
 #pragma omp parallel for schedule(static) reduction(max : max_d2) reduction(| : flagged)
   for (int64_t i = 0; i < n; ++i) {
@@ -527,13 +552,10 @@ bool Simulation::scan_after_drift() {
     flagged |= static_cast<int>(!ok || in_sink);
     max_d2 = std::max(max_d2, (x - p_.x_at_build.col(i)).squaredNorm());
   }
-  int64_t bad = -1;
+  int64_t bad = flagged ? first_unhealthy() : -1;
   bool any_sink = false;
-  for (int64_t i = 0; flagged && i < n; ++i) {
-    const Vec3 x = p_.x.col(i);
-    if (!healthy(x, p_.v.col(i)) && (bad < 0 || p_.id[i] < p_.id[bad])) bad = i;
-    for (const Sink& s : sinks_) any_sink |= s.contains(x);
-  }
+  for (int64_t i = 0; flagged && i < n; ++i)
+    for (const Sink& s : sinks_) any_sink |= s.contains(p_.x.col(i));
   if (any_sink) {
     std::vector<char> gone(n, 0);
     for (int64_t i = 0; i < n; ++i)
@@ -577,24 +599,7 @@ bool Simulation::scan_after_drift() {
     if (bad >= 0) bad = new_index[bad];
     need_rebuild_ = true;
   }
-  if (bad >= 0) {
-    const Vec3 x = p_.x.col(bad), v = p_.v.col(bad);
-    std::ostringstream s;
-    s << "particle id " << p_.id[bad] << " at t = " << time_ << " s (step " << steps_ << ") ";
-    if (!finite3(x) || !finite3(v)) {
-      s << "has a non-finite state (x = " << vec_str(x) << ", v = " << vec_str(v)
-        << "): the run blew up; reduce dt";
-      throw Error(DEM_ERR_BLOWUP, s.str());
-    }
-    if (v.squaredNorm() > vmax2) {
-      s << "moves at " << v.norm() << " m/s, above max_speed = " << max_speed_
-        << " m/s: the run blew up (too large dt or overlapping particles); reduce dt";
-      throw Error(DEM_ERR_BLOWUP, s.str());
-    }
-    s << "left the domain " << vec_str(lo_) << ".." << vec_str(hi_) << " at x = " << vec_str(x)
-      << "; put a sink where particles leave";
-    throw Error(DEM_ERR_LOST, s.str());
-  }
+  if (bad >= 0) report_unhealthy(bad);
   double max_mesh = 0.0;
   for (size_t m = 0; m < meshes_.size() && m < mesh_at_build_.size(); ++m)
     if (meshes_[m].moving() && mesh_at_build_[m].cols() == meshes_[m].vertices.cols())
@@ -634,6 +639,14 @@ void Simulation::step(int64_t n) {
       p_.omega.col(i) += half * p_.inv_inertia[i] * p_.torque.col(i);
     }
   }
+  // Each step's drift scan checks the state the last half kick left only one step later: the
+  // state this call returns is checked here, so that a run that blew up in its last step
+  // does not report success.
+  const int64_t np_end = static_cast<int64_t>(p_.size());
+  int flagged = 0;
+#pragma omp parallel for schedule(static) reduction(| : flagged)
+  for (int64_t i = 0; i < np_end; ++i) flagged |= static_cast<int>(!healthy(p_.x.col(i), p_.v.col(i)));
+  if (flagged) report_unhealthy(first_unhealthy());
 }
 
 // ---------------------------------------------------------------------------------------
@@ -661,7 +674,7 @@ void Simulation::pair_forces() {
       const double ri = p_.radius[i], rj = p_.radius[j];
       const double rs = ri + rj;
       const double dist2 = d.squaredNorm();
-      if (dist2 >= rs * rs || dist2 == 0.0) {
+      if (dist2 >= rs * rs) {
         if (pair_touch_[k]) pair_hist_[k].reset();  // a contact that just ended forgets its history
         pair_touch_[k] = 0;
         pair_capacity_[k] = 0.0;
@@ -669,18 +682,25 @@ void Simulation::pair_forces() {
       }
       pair_touch_[k] = 1;
       const double dist = std::sqrt(dist2);
+      // Coincident centres have no normal: push them apart along x, the higher id towards +x,
+      // so that the pair separates the same way whichever of the two owns it.
+      const Vec3 n = dist2 > 0.0 ? Vec3(d * (1.0 / dist))
+                                 : Vec3((p_.id[i] > p_.id[j] ? 1.0 : -1.0) * Vec3::UnitX());
       const double mi = p_.mass[i], mj = p_.mass[j];
       // One division serves R* = ri rj / rs and m* = mi mj / (mi + mj).
       const double inv = 1.0 / (rs * (mi + mj));
       ContactInput c;
-      c.n = d * (1.0 / dist);
+      c.n = n;
       c.overlap = rs - dist;
       c.r_eff = ri * rj * (mi + mj) * inv;
       c.m_eff = mi * mj * rs * inv;
       c.arm_i = ri - 0.5 * c.overlap;
       c.arm_j = rj - 0.5 * c.overlap;
       const PairParams& pp = materials_.pair(p_.type[i], p_.type[j]);
-      c.area = pp.cohesion > 0.0 ? contact_area_spheres(dist, ri, rj) : 0.0;
+      // (the contact circle of coincident spheres is taken as the smaller one's cross-section)
+      c.area = pp.cohesion <= 0.0 ? 0.0
+               : dist2 > 0.0 ? contact_area_spheres(dist, ri, rj)
+                             : kPi * std::min(ri, rj) * std::min(ri, rj);
       const Vec3 wi = p_.omega.col(i), wj = p_.omega.col(j);
       c.v_rel = p_.v.col(i) - p_.v.col(j) - (c.arm_i * wi + c.arm_j * wj).cross(c.n);
       c.w_rel = wi - wj;

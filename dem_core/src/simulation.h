@@ -87,6 +87,10 @@ class Simulation {
   void plan_pair_chunks();
   void bin_walls(bool statics);
   bool scan_after_drift();  // checks, sinks; returns true when a rebuild is due
+  // finite, not faster than max_speed, and inside the domain along every non-periodic axis
+  bool healthy(const Vec3& x, const Vec3& v) const;
+  int64_t first_unhealthy() const;  // the lowest-id particle that is not healthy, or -1
+  [[noreturn]] void report_unhealthy(int64_t i) const;  // throws the error that says why
   void compute_forces();
   void pair_forces();
   void particle_forces();  // pair sums, walls, gravity, drag; cdt rolling against walls
