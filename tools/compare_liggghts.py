@@ -17,6 +17,15 @@ damping from e; rolling friction is cdt on the full relative rotation, `torsionT
   heap         a heap poured in identical batches onto a square plate with a rim (the same STL
                mesh in both), mu_r = 0 and 0.3; figure: the angle of a straight-line fit of the
                surface profile (highest sphere top per radial bin), the same code for both.
+  spin_down    two equal spheres at their SJKR equilibrium overlap, one spinning at 2 rad/s
+               across the normal, tangential_reduce off and on; figure: its spin after 0.02 s.
+  wall_impact  a sphere hits a plane at 1 m/s, 25 deg from the normal; figure: its spin after.
+  lift         a column of spheres (the same data file) settles in an open tube (the same STL)
+               on a plane; the tube is lifted at 0.25 m/s and the column collapses into a heap:
+               mu_r 0.1 and 0.3, cdt and epsd2; figure: the heap's angle (radial profile fit).
+  drum         spheres (the same data file) in a closed 960-triangle drum (the same STL),
+               r 0.15 m x 0.10 m, turning about y at 2 pi / 3 rad/s; warm-up, then timed
+               segments; figure: the angle of the bed's centre of mass from below the axis.
 
 Everything is seeded; files go under --workdir (default: a new temporary folder); the LIGGGHTS
 command of each run is printed. Timings on a shared machine are noisy: the load (`uptime`)
@@ -44,7 +53,7 @@ import numpy as np  # noqa: E402
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
 
-from afrlift.dem import Material, Simulation  # noqa: E402
+from afrlift.dem import Material, Rotation, Simulation, Translation  # noqa: E402
 
 TEMPLATES = ROOT / "tools" / "liggghts"
 GRAVITY = 9.81
@@ -578,6 +587,246 @@ def case_heap(mu_r: float, workdir: pathlib.Path, a, seed: int = 7) -> Result:
                   cpu_ours=cpu_ours, cpu_lig=sum(st * at for _, st, at in loops) / run.cpu)
 
 
+def write_stl_mesh(path: pathlib.Path, v, t, name: str) -> None:
+    write_stl(path, v, t)
+    path.write_text(path.read_text().replace("solid plate", f"solid {name}"))
+
+
+def radial_profile_angle(x, r, rho_min: float, d: float) -> float:
+    """Angle [deg] of a heap on the plane z = 0 centred on the z axis: the highest sphere top
+    in radial bins of one diameter d, a straight-line fit from rho_min out to the heap's toe
+    (the first bin past rho_min whose top is below 3 d)."""
+    rho = np.hypot(x[:, 0], x[:, 1])
+    top = x[:, 2] + r
+    on = x[:, 2] > -0.005
+    cen, ztop = [], []
+    for lo_ in np.arange(0.0, rho[on].max() + d, d):
+        sel = on & (rho >= lo_) & (rho < lo_ + d)
+        c = lo_ + 0.5 * d
+        if not sel.any() or c < rho_min:
+            continue
+        if top[sel].max() < 3 * d:
+            break
+        cen.append(c)
+        ztop.append(top[sel].max())
+    if len(cen) < 3:
+        return float("nan")
+    return math.degrees(math.atan(-np.polyfit(cen, ztop, 1)[0]))
+
+
+# ---- lifted cylinder ---------------------------------------------------------------------------
+LIFT_RADIUS = 0.005
+
+
+@dataclasses.dataclass(frozen=True)
+class LiftSetup:
+    n: int                      # spheres in the column
+    tube_radius: float          # [m]
+    tube_height: float          # [m]
+    lift_speed: float = 0.25    # [m/s]
+    settle_steps: int = 8000    # the column settles in the tube
+    lift_steps: int = 24000     # the tube rises by lift_speed * lift_steps * dt
+    final_steps: int = 20000    # the heap settles
+    dt: float = 5e-5
+    floor_half: float = 0.35    # half side of the domain around the axis [m]
+
+
+def lift_setup(quick: bool) -> LiftSetup:
+    if quick:
+        return LiftSetup(n=800, tube_radius=0.05, tube_height=0.25, lift_steps=20000,
+                         final_steps=10000, floor_half=0.25)
+    return LiftSetup(n=5000, tube_radius=0.1, tube_height=0.3)
+
+
+def tube_mesh(radius: float, height: float, segments: int = 64, ring: float = 0.02):
+    """An open cylinder about the z axis from z = 0 to height: (V, 3) vertices, (T, 3) triangles."""
+    rings = max(1, round(height / ring))
+    ang = np.linspace(0, 2 * np.pi, segments, endpoint=False)
+    zs = np.linspace(0.0, height, rings + 1)
+    v = np.array([[radius * np.cos(a), radius * np.sin(a), z] for z in zs for a in ang])
+    t = []
+    for k in range(rings):
+        for j in range(segments):
+            a, b = k * segments + j, k * segments + (j + 1) % segments
+            t += [[a, b, b + segments], [a, b + segments, a + segments]]
+    return v, np.array(t, dtype=np.int32)
+
+
+def lift_column(s: LiftSetup, seed: int = 3):
+    """A jittered lattice of s.n spheres inside the tube, lowest layers first: (n, 3)."""
+    sp = 2 * LIFT_RADIUS + 0.0005
+    reach = s.tube_radius - LIFT_RADIUS - 0.001
+    g = np.arange(-reach, reach + 1e-12, sp)
+    disk = np.array([(x, y) for x in g for y in g if x * x + y * y <= reach ** 2])
+    layers = math.ceil(s.n / len(disk))
+    pts = np.concatenate([np.column_stack([disk, np.full(len(disk), LIFT_RADIUS + 0.001 + k * sp)])
+                          for k in range(layers)])[:s.n]
+    if pts[:, 2].max() + LIFT_RADIUS > s.tube_height:
+        raise ValueError(f"{s.n} spheres do not fit in a tube of height {s.tube_height} m")
+    rng = np.random.default_rng(seed)
+    return pts + rng.uniform(-0.0002, 0.0002, size=pts.shape)
+
+
+def run_lift_ours(s: LiftSetup, mat: Mat, x0, lo, hi):
+    v, t = tube_mesh(s.tube_radius, s.tube_height)
+    with Simulation(dt=s.dt, gravity=(0, 0, -GRAVITY), domain=(lo, hi), threads=1,
+                    skin=0.5 * LIFT_RADIUS) as sim:
+        c0 = time.process_time()
+        typ = sim.add_material(mat.ours())
+        sim.add_plane((0, 0, 0), (0, 0, 1), typ)
+        tube = sim.add_mesh(v, t, typ)
+        w = 0.01  # where LIGGGHTS loses atoms: along the sides of the domain
+        sim.add_sink((lo[0], lo[1], lo[2]), (lo[0] + w, hi[1], hi[2]))
+        sim.add_sink((hi[0] - w, lo[1], lo[2]), (hi[0], hi[1], hi[2]))
+        sim.add_sink((lo[0], lo[1], lo[2]), (hi[0], lo[1] + w, hi[2]))
+        sim.add_sink((lo[0], hi[1] - w, lo[2]), (hi[0], hi[1], hi[2]))
+        sim.add_particles(x0, radius=LIFT_RADIUS, material=typ)
+        psteps, el = 0.0, 0.0
+        for k, steps in enumerate((s.settle_steps, s.lift_steps, s.final_steps)):
+            if k > 0:  # lift, then stop
+                sim.set_motion(tube, Translation((0.0, 0.0, s.lift_speed)) if k == 1 else None)
+            t0 = time.perf_counter()
+            sim.step(steps)
+            el += time.perf_counter() - t0
+            psteps += sim.get_natoms() * steps
+        cpu = psteps / (time.process_time() - c0)
+        return sim.extract_atoms(), psteps / el, cpu
+
+
+def case_lift(mu_r: float, model: str, workdir: pathlib.Path, a) -> Result:
+    """A column in a tube on a plane; the tube is lifted and the column collapses into a heap:
+    its angle (radial_profile_angle from the tube radius out)."""
+    s = lift_setup(a.quick)
+    mat = Mat(rolling_friction=mu_r, rolling_model=model)
+    x0 = lift_column(s)
+    top = s.tube_height + s.lift_speed * s.lift_steps * s.dt + 0.05
+    lo, hi = (-s.floor_half, -s.floor_half, -0.02), (s.floor_half, s.floor_half, top)
+    at, pss_ours, cpu_ours = run_lift_ours(s, mat, x0, lo, hi)
+    tag = f"lift_mur{mu_r}_{model}"
+    np.savez(workdir / f"{tag}_ours.npz", x=at["x"], radius=at["radius"], v=at["v"])
+    d = 2 * LIFT_RADIUS
+    ang_ours = radial_profile_angle(at["x"], at["radius"], s.tube_radius * 0.5, d)
+    v, t = tube_mesh(s.tube_radius, s.tube_height)
+    stl = workdir / "tube.stl"
+    write_stl_mesh(stl, v, t, "tube")
+    data = workdir / f"lift_{s.n}.data"
+    write_data(data, x0, np.zeros_like(x0), LIFT_RADIUS, mat.density, lo, hi)
+    dump = workdir / f"{tag}.dump"
+    text = script("lift.in", mat, s.dt, 0.5 * LIFT_RADIUS, f"read_data       {data.name}",
+                  stl=stl.name, lift_speed=s.lift_speed, settle_steps=s.settle_steps,
+                  lift_steps=s.lift_steps, final_steps=s.final_steps, dump=dump.name)
+    run = run_liggghts(text, workdir, tag, a.timeout)
+    run.result()
+    xs = read_dump(dump)
+    ang_lig = radial_profile_angle(xs[:, 1:4], xs[:, 4], s.tube_radius * 0.5, d)
+    loops = run.loops[:-1]  # the last is `run 0`
+    work = sum(st * n for _, st, n in loops)
+    zmax_ours, zmax_lig = float((at["x"][:, 2] + at["radius"]).max()), float((xs[:, 3] + xs[:, 4]).max())
+    return Result(f"lift {model} mu_r={mu_r}", "angle [deg]", ang_ours, ang_lig, pss_ours,
+                  work / sum(sec for sec, _, _ in loops),
+                  f"N {s.n}; heap top ours {zmax_ours:.3f} LIG {zmax_lig:.3f} m; left ours "
+                  f"{len(at['x'])} LIG {len(xs)}; diff {ang_ours - ang_lig:+.2f} deg",
+                  cpu_ours=cpu_ours, cpu_lig=work / run.cpu)
+
+
+# ---- rotating mesh drum ------------------------------------------------------------------------
+@dataclasses.dataclass(frozen=True)
+class DrumSetup:
+    n: int = 3000
+    radius: float = 0.15        # drum radius [m]
+    width: float = 0.10         # along the axis (y) [m]
+    segments: int = 60          # around
+    rings: int = 7              # along the axis: 2 * 60 * 7 + 2 * 60 = 960 triangles
+    omega: float = 2 * math.pi / 3  # [rad/s] about +y
+    r: float = 0.005
+    dt: float = 2e-5
+    warmup: int = 25000         # 0.5 s: the bed has fallen and turns with the drum
+    steps: int = 5000           # per timed segment
+
+
+def drum_setup(quick: bool) -> DrumSetup:
+    return DrumSetup(n=1000, warmup=10000, steps=2000) if quick else DrumSetup()
+
+
+def drum_mesh(s: DrumSetup):
+    """A closed cylinder about the y axis through the origin (side in rings, fan end caps)."""
+    ang = np.linspace(0, 2 * np.pi, s.segments, endpoint=False)
+    ys = np.linspace(-s.width / 2, s.width / 2, s.rings + 1)
+    m = s.segments
+    v = [[s.radius * math.cos(a), y, s.radius * math.sin(a)] for y in ys for a in ang]
+    v += [[0.0, -s.width / 2, 0.0], [0.0, s.width / 2, 0.0]]
+    t = []
+    for k in range(s.rings):
+        for j in range(m):
+            a, b = k * m + j, k * m + (j + 1) % m
+            t += [[a, b, b + m], [a, b + m, a + m]]
+    c0, c1, last = len(v) - 2, len(v) - 1, s.rings * m
+    for j in range(m):
+        t += [[c0, (j + 1) % m, j], [c1, last + j, last + (j + 1) % m]]
+    return np.array(v, dtype=float), np.array(t, dtype=np.int32)
+
+
+def drum_fill(s: DrumSetup, seed: int = 5):
+    """A jittered lattice of s.n spheres in the lower part of the drum: (n, 3)."""
+    sp = 2 * s.r + 0.0005
+    reach = s.radius - s.r - 0.002
+    g = np.arange(-reach, reach + 1e-12, sp)
+    gy = np.arange(-s.width / 2 + s.r + 0.001, s.width / 2 - s.r - 0.001 + 1e-12, sp)
+    pts = np.array([(x, y, z) for z in g for x in g for y in gy if x * x + z * z <= reach ** 2])
+    if len(pts) < s.n:
+        raise ValueError(f"{s.n} spheres do not fit in the drum")
+    pts = pts[np.argsort(pts[:, 2], kind="stable")][:s.n]
+    rng = np.random.default_rng(seed)
+    return pts + rng.uniform(-0.0002, 0.0002, size=pts.shape)
+
+
+def bed_angle(xcm: float, zcm: float) -> float:
+    """Angle [deg] of the bed's centre of mass from straight below the axis (towards +x)."""
+    return math.degrees(math.atan2(xcm, -zcm))
+
+
+def case_drum(workdir: pathlib.Path, a) -> Result:
+    s = drum_setup(a.quick)
+    mat = Mat()
+    x0 = drum_fill(s)
+    span = s.radius + 0.02
+    lo, hi = (-span, -s.width / 2 - 0.02, -span), (span, s.width / 2 + 0.02, span)
+    v, t = drum_mesh(s)
+    with Simulation(dt=s.dt, gravity=(0, 0, -GRAVITY), domain=(lo, hi), threads=1,
+                    skin=0.5 * s.r) as sim:
+        c0 = time.process_time()
+        typ = sim.add_material(mat.ours())
+        sim.add_mesh(v, t, typ, motion=Rotation((0, 0, 0), (0, 1, 0), s.omega))
+        sim.add_particles(x0, radius=s.r, material=typ)
+        sim.step(s.warmup)
+        rates = []
+        for _ in range(a.repeats):
+            t0 = time.perf_counter()
+            sim.step(s.steps)
+            rates.append(s.n * s.steps / (time.perf_counter() - t0))
+        cpu_ours = s.n * (s.warmup + a.repeats * s.steps) / (time.process_time() - c0)
+        at = sim.extract_atoms()
+        ang_ours = bed_angle(float(at["x"][:, 0].mean()), float(at["x"][:, 2].mean()))
+        ke_ours = sim.extract_variable("ke_trans")
+    stl = workdir / "drum.stl"
+    write_stl_mesh(stl, v, t, "drum")
+    data = workdir / f"drum_{s.n}.data"
+    write_data(data, x0, np.zeros_like(x0), s.r, mat.density, lo, hi)
+    timed = "\n".join([f"run             {s.steps}"] * a.repeats)
+    text = script("drum.in", mat, s.dt, 0.5 * s.r, f"read_data       {data.name}", stl=stl.name,
+                  period=2 * math.pi / s.omega, warmup=s.warmup, repeats=a.repeats,
+                  steps=s.steps, timed_runs=timed)
+    run = run_liggghts(text, workdir, f"drum_{s.n}", a.timeout)
+    words = run.result().split()
+    ang_lig, ke_lig = bed_angle(float(words[4]), float(words[6])), float(words[8])
+    lig_rates = [n * st / sec for sec, st, n in run.loops[1:]]
+    return Result(f"drum N={s.n}", "bed angle [deg]", ang_ours, ang_lig, median_rate(rates),
+                  median_rate(lig_rates),
+                  f"{len(t)} triangles; ke ours {ke_ours:.3g} LIG {ke_lig:.3g} J; rates ours "
+                  f"{[f'{r:.3g}' for r in rates]} LIG {[f'{r:.3g}' for r in lig_rates]}",
+                  cpu_ours=cpu_ours, cpu_lig=s.n * (s.warmup + a.repeats * s.steps) / run.cpu)
+
+
 def read_dump(path: pathlib.Path) -> np.ndarray:
     lines = path.read_text().splitlines()
     k = lines.index(next(l for l in lines if l.startswith("ITEM: ATOMS")))
@@ -588,8 +837,8 @@ def read_dump(path: pathlib.Path) -> np.ndarray:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="smaller N, fewer steps")
-    ap.add_argument("--cases", default="restitution,spin_down,wall_impact,box,heap",
-                    help="comma list of restitution, spin_down, wall_impact, box, heap")
+    ap.add_argument("--cases", default="restitution,spin_down,wall_impact,box,heap,lift,drum",
+                    help="comma list of restitution, spin_down, wall_impact, box, heap, lift, drum")
     ap.add_argument("--box-n", default=None, help="comma list of N for the box (default 2000,10000,50000; quick 500,2000)")
     ap.add_argument("--box-steps", type=int, default=0, help="steps per timed segment (default by N)")
     ap.add_argument("--box-warmup", type=int, default=0, help="untimed steps first (default 6000, quick 3000)")
@@ -597,6 +846,8 @@ def main(argv=None) -> int:
     ap.add_argument("--mu-r", default="0,0.3", help="comma list of rolling friction for the heap")
     ap.add_argument("--heap-seeds", default="7", help="comma list of seeds of the heap batches' jitter "
                     "(one heap is one realisation: its angle scatters by a few degrees)")
+    ap.add_argument("--lift-mu-r", default="0.1,0.3", help="comma list of rolling friction for the lifted cylinder")
+    ap.add_argument("--lift-models", default="cdt,epsd2", help="comma list of rolling models for the lifted cylinder")
     ap.add_argument("--workdir", default=None, help="where LIGGGHTS scripts and outputs go")
     ap.add_argument("--timeout", type=float, default=900.0, help="seconds per LIGGGHTS run")
     a = ap.parse_args(argv)
@@ -614,6 +865,11 @@ def main(argv=None) -> int:
     if "box" in cases:
         ns = [int(n) for n in (a.box_n or ("500,2000" if a.quick else "2000,10000,50000")).split(",")]
         jobs += [(f"box {n}", (lambda n=n: case_box(n, workdir, a))) for n in ns]
+    if "lift" in cases:
+        jobs += [(f"lift {m} {mod}", (lambda m=float(m), mod=mod: case_lift(m, mod, workdir, a)))
+                 for m in a.lift_mu_r.split(",") for mod in a.lift_models.split(",")]
+    if "drum" in cases:
+        jobs.append(("drum", lambda: case_drum(workdir, a)))
     if "heap" in cases:
         jobs += [(f"heap {m} seed {sd}", (lambda m=float(m), sd=int(sd): case_heap(m, workdir, a, sd)))
                  for m in a.mu_r.split(",") for sd in a.heap_seeds.split(",")]
