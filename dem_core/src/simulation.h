@@ -82,11 +82,25 @@ class Simulation {
   void check_timestep() const;
   void setup_grid();
   void rebuild();
+  void wrap_periodic();
+  void pair_history_by_key(std::vector<int64_t>& sorted_keys,
+                           std::vector<ContactHistory>& sorted_hist) const;
+  void reorder_wall_slots(const std::vector<int>& order);
   void carry_pair_history(const std::vector<int64_t>& old_keys,
                           const std::vector<ContactHistory>& old_hist);
   void plan_pair_chunks();
-  void bin_walls(bool statics);
+  void bin_walls(bool statics);  // the walls in reach of each particle (statics: re-bin them)
+  void add_triangles(size_t mesh, std::vector<std::array<Vec3, 3>>& corners, std::vector<int>& ids);
+  void bin_static_triangles();
+  void collect_moving_triangles();
+  void walls_in_reach_of(int64_t i, std::vector<int>& out) const;
+  void list_walls_in_reach();
+  void mark_near_planes();
+  double max_mesh_displacement() const;  // largest vertex move of a moving mesh since the build
   bool scan_after_drift();  // checks, sinks; returns true when a rebuild is due
+  // Removes the particles inside sinks, counting their mass; false if there were none, else
+  // new_index maps old particle indices to new ones (-1: removed).
+  bool remove_sunk_particles(std::vector<int>& new_index);
   // finite, not faster than max_speed, and inside the domain along every non-periodic axis
   bool healthy(const Vec3& x, const Vec3& v) const;
   int64_t first_unhealthy() const;  // the lowest-id particle that is not healthy, or -1
@@ -95,6 +109,8 @@ class Simulation {
   void pair_forces();
   void particle_forces();  // pair sums, walls, gravity, drag; cdt rolling against walls
   void pair_rolling();     // cdt rolling of the pair contacts (needs particle_forces' torques)
+  // The walls particle i touches (triangles, then planes); returns how many.
+  int wall_candidates(int i, WallCandidate* cand) const;
   // Adds particle i's wall contacts; their cdt rolling goes to the wall accumulators.
   void wall_contacts(int i, Vec3& force, Vec3& torque, CdtWallSums& rolling);
   void update_walls();
@@ -165,6 +181,13 @@ class Simulation {
   // these, not its cell's bin, so particles a layer above a floor test nothing.
   std::vector<int> wall_start_, wall_items_;
   std::vector<std::vector<int>> wall_items_by_thread_;
+  struct MeshBox {                         // a moving mesh's bounding box at the last build
+    Vec3 lo, hi;
+    size_t first, last;                    // its triangles in moving_corners_
+  };
+  std::vector<std::array<Vec3, 3>> moving_corners_;  // moving triangles at the last build
+  std::vector<int> moving_ids_;            // ... their global triangle ids
+  std::vector<MeshBox> moving_boxes_;
   std::vector<int> planes_;
   std::vector<uint32_t> near_planes_;      // per particle: bit k set if plane k may touch it
   std::vector<Vec3Array> mesh_at_build_;

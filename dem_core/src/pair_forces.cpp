@@ -1,0 +1,156 @@
+// The force pass: pair contacts summed per chunk of the pair list (PairSums, simulation.h),
+// then per particle with gravity, air drag and its wall contacts (wall_forces.cpp), then the
+// cdt rolling couples of the pair contacts (rolling_static.h).
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "simulation.h"
+
+namespace dem {
+
+void Simulation::compute_forces() {
+  pair_forces();
+  particle_forces();
+  pair_rolling();
+}
+
+void Simulation::pair_forces() {
+  const int nc = static_cast<int>(chunk_lo_.size());
+  const PairSums zero{Vec3::Zero(), Vec3::Zero(), 0.0};
+  // Chunks go to whichever thread is free (contacts are denser at the bottom of a bed); the
+  // result does not depend on which thread sums a chunk.
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int ch = 0; ch < nc; ++ch) {
+    PairSums* sums = pair_sums_.data() + chunk_offset_[ch];
+    const int base = chunk_lo_[ch];
+    std::fill(sums, sums + (chunk_hi_[ch] - base), zero);
+    for (int64_t k = chunk_start_[ch]; k < chunk_start_[ch + 1]; ++k) {
+      const int i = pair_i_[k], j = pair_j_[k];
+      const Vec3 d = grid_.separation(p_.x.col(i), p_.x.col(j));
+      const double ri = p_.radius[i], rj = p_.radius[j];
+      const double rs = ri + rj;
+      const double dist2 = d.squaredNorm();
+      if (dist2 >= rs * rs) {
+        if (pair_touch_[k]) pair_hist_[k].reset();  // a contact that just ended forgets its history
+        pair_touch_[k] = 0;
+        pair_capacity_[k] = 0.0;
+        continue;
+      }
+      pair_touch_[k] = 1;
+      const double dist = std::sqrt(dist2);
+      // Coincident centres have no normal: push them apart along x, the higher id towards +x,
+      // so that the pair separates the same way whichever of the two owns it.
+      const Vec3 n = dist2 > 0.0 ? Vec3(d * (1.0 / dist))
+                                 : Vec3((p_.id[i] > p_.id[j] ? 1.0 : -1.0) * Vec3::UnitX());
+      const double mi = p_.mass[i], mj = p_.mass[j];
+      // One division serves R* = ri rj / rs and m* = mi mj / (mi + mj).
+      const double inv = 1.0 / (rs * (mi + mj));
+      ContactInput c;
+      c.n = n;
+      c.overlap = rs - dist;
+      c.r_eff = ri * rj * (mi + mj) * inv;
+      c.m_eff = mi * mj * rs * inv;
+      c.arm_i = ri - 0.5 * c.overlap;
+      c.arm_j = rj - 0.5 * c.overlap;
+      const PairParams& pp = materials_.pair(p_.type[i], p_.type[j]);
+      // (the contact circle of coincident spheres is taken as the smaller one's cross-section)
+      c.area = pp.cohesion <= 0.0 ? 0.0
+               : dist2 > 0.0 ? contact_area_spheres(dist, ri, rj)
+                             : kPi * std::min(ri, rj) * std::min(ri, rj);
+      const Vec3 wi = p_.omega.col(i), wj = p_.omega.col(j);
+      c.v_rel = p_.v.col(i) - p_.v.col(j) - (c.arm_i * wi + c.arm_j * wj).cross(c.n);
+      c.w_rel = wi - wj;
+      // History is kept as seen from the particle with the lower id, so that a swap of owner
+      // between rebuilds (equal radii) reads it with the right sign.
+      const bool flip = p_.id[i] > p_.id[j];
+      ContactHistory& h = pair_hist_[k];
+      if (flip) { h.shear = -h.shear; h.rolling = -h.rolling; }
+      const ContactOutput o = contact_force(c, pp, dt_, h);
+      if (flip) { h.shear = -h.shear; h.rolling = -h.rolling; }
+      PairSums& si = sums[i - base];
+      PairSums& sj = sums[j - base];
+      si.force += o.force;
+      si.torque += o.torque_i;
+      sj.force -= o.force;
+      sj.torque += o.torque_j;
+      pair_capacity_[k] = o.rolling_capacity;
+      if (o.rolling_capacity > 0.0) {
+        si.capacity += o.rolling_capacity;
+        sj.capacity += o.rolling_capacity;
+      }
+    }
+  }
+}
+
+void Simulation::particle_forces() {
+  const int64_t n = static_cast<int64_t>(p_.size());
+  const int nc = static_cast<int>(chunk_lo_.size());
+  if (w_free_.cols() != n) {
+    w_free_.resize(3, n);
+    capacity_.resize(n);
+  }
+  bool any_pair_capacity = false;
+#pragma omp parallel for schedule(static) reduction(|| : any_pair_capacity)
+  for (int64_t i = 0; i < n; ++i) {
+    Vec3 f = p_.mass[i] * gravity_;
+    if (air_.enabled) f += drag_force(air_, p_.v.col(i), p_.radius[i]);
+    Vec3 t = Vec3::Zero();
+    double pair_capacity = 0.0;
+    for (int ch = 0; ch < nc; ++ch) {
+      if (i < chunk_lo_[ch] || i >= chunk_hi_[ch]) continue;
+      const PairSums& s = pair_sums_[chunk_offset_[ch] + (i - chunk_lo_[ch])];
+      f += s.force;
+      t += s.torque;
+      pair_capacity += s.capacity;
+    }
+    CdtWallSums walls;
+    wall_contacts(static_cast<int>(i), f, t, walls);
+    const double capacity = pair_capacity + walls.capacity;
+    if (capacity > 0.0) {
+      const Vec3 w_free = p_.omega.col(i) + dt_ * p_.inv_inertia[i] * t;
+      w_free_.col(i) = w_free;
+      capacity_[i] = capacity;
+      any_pair_capacity = any_pair_capacity || pair_capacity > 0.0;
+      t += cdt_wall_torque(w_free, capacity, p_.inv_inertia[i], walls, dt_);
+    }
+    p_.force.col(i) = f;
+    p_.torque.col(i) = t;
+  }
+  any_pair_capacity_ = any_pair_capacity;
+}
+
+void Simulation::pair_rolling() {
+  if (!any_pair_capacity_) return;
+  const int nc = static_cast<int>(chunk_lo_.size());
+  const PairSums zero{Vec3::Zero(), Vec3::Zero(), 0.0};
+  // Summed per chunk and then per particle in chunk order, as the pair forces.
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int ch = 0; ch < nc; ++ch) {
+    PairSums* sums = pair_sums_.data() + chunk_offset_[ch];
+    const int base = chunk_lo_[ch];
+    std::fill(sums, sums + (chunk_hi_[ch] - base), zero);
+    for (int64_t k = chunk_start_[ch]; k < chunk_start_[ch + 1]; ++k) {
+      const double capacity = pair_capacity_[k];
+      if (capacity <= 0.0) continue;
+      const int i = pair_i_[k], j = pair_j_[k];
+      const Vec3 tr = cdt_pair_torque(w_free_.col(i), w_free_.col(j), capacity_[i], capacity_[j],
+                                      p_.inv_inertia[i], p_.inv_inertia[j], capacity,
+                                      p_.omega.col(i) - p_.omega.col(j), dt_);
+      sums[i - base].torque += tr;
+      sums[j - base].torque -= tr;
+    }
+  }
+  const int64_t n = static_cast<int64_t>(p_.size());
+#pragma omp parallel for schedule(static)
+  for (int64_t i = 0; i < n; ++i) {
+    if (capacity_[i] <= 0.0) continue;
+    for (int ch = 0; ch < nc; ++ch) {
+      if (i < chunk_lo_[ch] || i >= chunk_hi_[ch]) continue;
+      p_.torque.col(i) += pair_sums_[chunk_offset_[ch] + (i - chunk_lo_[ch])].torque;
+    }
+  }
+}
+
+}  // namespace dem
