@@ -19,6 +19,7 @@
 #include "mesh.h"
 #include "neighbour_grid.h"
 #include "particles.h"
+#include "rolling_static.h"
 #include "sinks.h"
 #include "wall_contacts.h"
 
@@ -49,6 +50,7 @@ class Simulation {
   void set_pair(int a, int b, double e, double mu, double mur, double coh) {
     materials_.set_pair(a, b, e, mu, mur, coh);
   }
+  void set_tangential_reduce(bool on) { materials_.set_tangential_reduce(on); }
   void set_air(const Air& air);
   std::vector<int64_t> add_particles(int64_t n, const double* x, const double* radius,
                                      const int* type, const double* v, const double* omega,
@@ -81,17 +83,37 @@ class Simulation {
   void check_timestep() const;
   void setup_grid();
   void rebuild();
+  void wrap_periodic();
+  void pair_history_by_key(std::vector<int64_t>& sorted_keys,
+                           std::vector<ContactHistory>& sorted_hist) const;
+  void reorder_wall_slots(const std::vector<int>& order);
   void carry_pair_history(const std::vector<int64_t>& old_keys,
                           const std::vector<ContactHistory>& old_hist);
   void plan_pair_chunks();
-  void bin_walls(bool statics);
+  void bin_walls(bool statics);  // the walls in reach of each particle (statics: re-bin them)
+  void add_triangles(size_t mesh, std::vector<std::array<Vec3, 3>>& corners, std::vector<int>& ids);
+  void bin_static_triangles();
+  void collect_moving_triangles();
+  void walls_in_reach_of(int64_t i, std::vector<int>& out) const;
+  void list_walls_in_reach();
+  void mark_near_planes();
+  double max_mesh_displacement() const;  // largest vertex move of a moving mesh since the build
   bool scan_after_drift();  // checks, sinks; returns true when a rebuild is due
+  // Removes the particles inside sinks, counting their mass; false if there were none, else
+  // new_index maps old particle indices to new ones (-1: removed).
+  bool remove_sunk_particles(std::vector<int>& new_index);
+  // finite, not faster than max_speed, and inside the domain along every non-periodic axis
+  bool healthy(const Vec3& x, const Vec3& v) const;
+  int64_t first_unhealthy() const;  // the lowest-id particle that is not healthy, or -1
+  [[noreturn]] void report_unhealthy(int64_t i) const;  // throws the error that says why
   void compute_forces();
   void pair_forces();
-  void particle_forces();  // pair sums, walls, gravity, drag
-  // Adds particle i's wall contacts; cdt rolling goes to the three rolling accumulators.
-  void wall_contacts(int i, Vec3& force, Vec3& torque, Vec3& roll, double& capacity,
-                     Vec3& w_ref);
+  void particle_forces();  // pair sums, walls, gravity, drag; cdt rolling against walls
+  void pair_rolling();     // cdt rolling of the pair contacts (needs particle_forces' torques)
+  // The walls particle i touches (triangles, then planes); returns how many.
+  int wall_candidates(int i, WallCandidate* cand) const;
+  // Adds particle i's wall contacts; their cdt rolling goes to the wall accumulators.
+  void wall_contacts(int i, Vec3& force, Vec3& torque, CdtWallSums& rolling);
   void update_walls();
   InsertReport insert(const InsertRequest& req, const Vec3& lo, const Vec3& hi,
                       int inside_mesh);
@@ -138,14 +160,21 @@ class Simulation {
   // chunk order. There are kPairChunks chunks for 1 to kPairChunks threads (more threads get one
   // chunk each), so 1 to kPairChunks threads give the same bits; no per-pair record, no gather.
   struct PairSums {
-    Vec3 force, torque, rolling, w_ref;
-    double capacity;
+    Vec3 force, torque;
+    double capacity;  // sum of the cdt capacities of the particle's pair contacts
   };
   static constexpr int kPairChunks = 8;
   std::vector<PairSums> pair_sums_;
   std::vector<int64_t> chunk_start_;       // chunk c holds pairs [chunk_start_[c], chunk_start_[c+1])
   std::vector<int> chunk_lo_, chunk_hi_;   // ... and touches particles [chunk_lo_[c], chunk_hi_[c])
   std::vector<int64_t> chunk_offset_;      // ... whose sums start at pair_sums_[chunk_offset_[c]]
+  // cdt rolling (rolling_static.h): each pair's capacity at the last force pass (0: apart or
+  // not cdt), and per particle the angular velocity its other torques would give after a step
+  // and the capacity of all its cdt contacts.
+  std::vector<double> pair_capacity_;
+  bool any_pair_capacity_ = false;
+  Vec3Array w_free_;
+  std::vector<double> capacity_;
   std::vector<TriangleRef> tri_refs_;      // global triangle id -> (mesh, tri)
   CellIndex static_bins_;                  // static triangles by cell (rebuilt when they change)
   // Triangles within reach (r + skin) of each particle at the last build, static and moving
@@ -153,6 +182,13 @@ class Simulation {
   // these, not its cell's bin, so particles a layer above a floor test nothing.
   std::vector<int> wall_start_, wall_items_;
   std::vector<std::vector<int>> wall_items_by_thread_;
+  struct MeshBox {                         // a moving mesh's bounding box at the last build
+    Vec3 lo, hi;
+    size_t first, last;                    // its triangles in moving_corners_
+  };
+  std::vector<std::array<Vec3, 3>> moving_corners_;  // moving triangles at the last build
+  std::vector<int> moving_ids_;            // ... their global triangle ids
+  std::vector<MeshBox> moving_boxes_;
   std::vector<int> planes_;
   std::vector<uint32_t> near_planes_;      // per particle: bit k set if plane k may touch it
   std::vector<Vec3Array> mesh_at_build_;
