@@ -1,7 +1,11 @@
-"""Builds dem_core (C++/CMake) and places the shared library inside afrlift.dem.
+"""Builds dem_core (C++/CMake) and places the shared library inside afrlift.dem; ships conf/.
 
 `pip install -e .` and `pip install .` both run CMake; the library is loaded by the cffi
 bridge in ABI mode, so it is not a Python extension module, only shipped like one.
+
+The Hydra configs stay at the top of the source tree (``conf/``). A wheel carries a copy as the
+package ``orchestrator.conf``, which the app finds through Hydra's package search path
+(``pkg://orchestrator.conf``); an editable install reads ``conf/`` in place.
 """
 import os
 import pathlib
@@ -10,6 +14,7 @@ import subprocess
 
 from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
+from setuptools.command.build_py import build_py
 
 ROOT = pathlib.Path(__file__).resolve().parent
 
@@ -39,5 +44,25 @@ class BuildWithCMake(build_ext):
                         target.parent / "dem_core.h")
 
 
+class BuildPyWithConf(build_py):
+    """build_py, plus conf/ copied in as the package ``orchestrator.conf`` (YAML files only)."""
+
+    def run(self) -> None:
+        super().run()
+        if getattr(self, "editable_mode", False):
+            return   # an editable install reads conf/ from the source tree
+        target = pathlib.Path(self.build_lib) / "orchestrator" / "conf"
+        if target.exists():
+            shutil.rmtree(target)
+        for src in sorted((ROOT / "conf").rglob("*.yaml")):
+            dst = target / src.relative_to(ROOT / "conf")
+            dst.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(src, dst)
+        # importlib.resources (Hydra's pkg:// source) needs a regular package to start from.
+        (target / "__init__.py").write_text(
+            '"""The Hydra configs of afrlift (a copy of the source tree\'s conf/)."""\n',
+            encoding="utf-8")
+
+
 setup(ext_modules=[CMakeLibrary("afrlift.dem._dem_core")],
-      cmdclass={"build_ext": BuildWithCMake})
+      cmdclass={"build_ext": BuildWithCMake, "build_py": BuildPyWithConf})

@@ -16,6 +16,7 @@ defaults:
   - reward: article
   - rl: a3c
   - scale: laptop
+  - override hydra/help: afrlift
 
 experiment_name: default
 seed: 0

@@ -2,8 +2,16 @@
 
 Only this package imports Hydra and OmegaConf; the library (``afrlift``) runs without them.
 :func:`run` is the whole pipeline (config -> library dataclasses -> stages -> report) and
-returns the metric a multirun sweep reads.
+returns the metric a multirun sweep reads. It is imported on first use, so the app's
+``--help`` and the config schema do not import the stages (torch, scipy).
 """
-from orchestrator.pipeline import run, run_plan
+
+
+def __getattr__(name: str):
+    if name in ("run", "run_plan"):
+        from orchestrator import pipeline
+        return getattr(pipeline, name)
+    raise AttributeError(f"module 'orchestrator' has no attribute {name!r}")
+
 
 __all__ = ["run", "run_plan"]

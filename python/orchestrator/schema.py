@@ -21,7 +21,7 @@ from typing import Any, Dict, List, Optional
 
 from hydra.core.config_store import ConfigStore
 
-from afrlift.control.a3c import A3CConfig
+from afrlift.control.a3c_config import A3CConfig
 from afrlift.control.env import EnvConfig
 from afrlift.elevator import PSD, Infeed, MaterialConfig, RunConfig, SceneConfig
 from afrlift.reward import RewardConfig

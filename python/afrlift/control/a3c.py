@@ -21,15 +21,12 @@ Use::
 """
 from __future__ import annotations
 
-import dataclasses
 import json
-import math
 import os
 import pathlib
 import queue as queue_mod
 import time
 import traceback
-from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
@@ -37,79 +34,12 @@ import torch
 import torch.multiprocessing as mp
 
 from afrlift._atomic import atomic_path
+from afrlift.control.a3c_config import A3CConfig
 from afrlift.control.checkpoint import load_checkpoint, save_checkpoint
 from afrlift.control.logs import EPISODE_COLUMNS, STEP_COLUMNS, CsvLog, write_json
 from afrlift.control.net import ActorCritic
 from afrlift.control.rollout import a3c_losses
 from afrlift.control.shared_adam import SharedAdam
-
-
-@dataclass(frozen=True)
-class A3CConfig:
-    """A3C hyperparameters (defaults: the article's Table 2 where it gives a value)."""
-
-    processes: int = 10
-    """Worker processes, each with its own environment (Table 2: 10)."""
-    episodes_per_process: int = 22
-    """Episode budget of each worker (Table 2: 22; 220 episodes in all)."""
-    max_steps: int = 25
-    """Steps per episode at most (Table 2: 25); the env's own limit applies too."""
-    lr: float = 1e-3
-    """Adam learning rate (Table 2)."""
-    gamma: float = 0.99
-    """Discount factor (Table 2)."""
-    n_steps: int = 10
-    """Steps per update; returns are bootstrapped with V(s') (1 = the article's Eq. 4)."""
-    entropy_coef: float = 0.3
-    """Weight of the policy-entropy bonus. Large because Eq. (1) pays up to -2 per step, so
-    advantages reach tens; at 0.01-0.1 the softmax saturated and training collapsed."""
-    value_coef: float = 0.5
-    """Weight of the value loss in the total loss."""
-    max_grad_norm: float = 5.0
-    """Gradient clipping (L2 norm of the worker's gradient) before transfer."""
-    hidden: int = 32
-    """Hidden neurons per layer (Table 2: 32, two layers)."""
-    seed: int = 0
-    """Base seed; worker k uses seed + k."""
-    checkpoint_every: int = 10
-    """Checkpoint after this many finished episodes (all workers together); always at the end."""
-    max_restarts: int = 3
-    """Replacements allowed per rank before training fails."""
-    start_method: str = "spawn"
-    """torch.multiprocessing start method: 'spawn', 'forkserver' or 'fork'."""
-    lock_timeout_s: float = 5.0
-    """After a worker dies, the update lock still held this long [s] is taken to be the dead
-    worker's and released (a gradient transfer + Adam step takes well under a millisecond)."""
-    log_every_step: bool = True
-    """Write one steps.csv row per environment step."""
-    run_name: str = ""
-    """Name of the run (computed at start when empty: a3c_seed<seed>_<time>)."""
-
-    def __post_init__(self) -> None:
-        ints = {"processes": (1, 1024), "episodes_per_process": (0, 10**7), "max_steps": (1, 10**5),
-                "n_steps": (1, 10**5), "hidden": (1, 4096), "seed": (0, 2**31 - 1),
-                "checkpoint_every": (1, 10**7), "max_restarts": (0, 1000)}
-        for name, (lo, hi) in ints.items():
-            v = getattr(self, name)
-            if not isinstance(v, int) or isinstance(v, bool) or not lo <= v <= hi:
-                raise ValueError(f"A3CConfig.{name} = {v!r} must be an integer in [{lo}, {hi}]")
-        floats = {"lr": (0.0, 1.0), "gamma": (0.0, 1.0), "entropy_coef": (0.0, 10.0),
-                  "value_coef": (0.0, 100.0), "max_grad_norm": (0.0, 1e6),
-                  "lock_timeout_s": (0.01, 3600.0)}
-        for name, (lo, hi) in floats.items():
-            v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not math.isfinite(v) or not lo <= v <= hi:
-                raise ValueError(f"A3CConfig.{name} = {v!r} is outside the allowed range "
-                                 f"[{lo}, {hi}]")
-        if self.lr <= 0 or self.max_grad_norm <= 0:
-            raise ValueError(f"A3CConfig.lr = {self.lr!r} and max_grad_norm = "
-                             f"{self.max_grad_norm!r} must be > 0")
-        if self.start_method not in ("spawn", "forkserver", "fork"):
-            raise ValueError(f"A3CConfig.start_method = {self.start_method!r}; allowed: "
-                             f"'spawn', 'forkserver', 'fork'")
-
-    def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
 
 
 def transfer_gradients(local: torch.nn.Module, shared: torch.nn.Module) -> None:

@@ -20,10 +20,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import sparse
-from scipy.signal import fftconvolve
-from scipy.sparse.csgraph import connected_components
-from scipy.spatial import cKDTree
+
+# scipy is imported where it is used: importing the reward (and the config schema that reads
+# RewardConfig) stays cheap; scipy.signal alone costs most of a second.
 
 
 def _validate(eps: float, min_samples: int) -> None:
@@ -77,6 +76,7 @@ class DBSCAN:
         labels = np.full(n, -1, dtype=np.intp)
         core_idx = np.zeros(0, dtype=np.intp)
         if n:
+            from scipy.spatial import cKDTree
             tree = cKDTree(X)
             counts = tree.query_ball_point(X, r=eps, return_length=True)
             core = np.asarray(counts) >= self.min_samples
@@ -100,6 +100,9 @@ class DBSCAN:
     def _core_labels(core_pts: np.ndarray, eps: float) -> np.ndarray:
         """Connected components of the eps-graph of the core points, numbered in order of
         their lowest member (scikit-learn's discovery order)."""
+        from scipy import sparse
+        from scipy.sparse.csgraph import connected_components
+        from scipy.spatial import cKDTree
         m = core_pts.shape[0]
         pairs = cKDTree(core_pts).query_pairs(eps, output_type="ndarray")
         graph = sparse.coo_matrix((np.ones(len(pairs), dtype=np.int8), (pairs[:, 0], pairs[:, 1])),
@@ -114,6 +117,7 @@ class DBSCAN:
     def _border_labels(pts: np.ndarray, core_pts: np.ndarray, core_labels: np.ndarray,
                        eps: float) -> np.ndarray:
         """Lowest cluster label among the core points within eps of each point; -1 if none."""
+        from scipy.spatial import cKDTree
         sdm = cKDTree(pts).sparse_distance_matrix(cKDTree(core_pts), eps, output_type="ndarray")
         big = np.iinfo(np.intp).max
         out = np.full(pts.shape[0], big, dtype=np.intp)
@@ -149,6 +153,7 @@ def _as_mask(mask) -> np.ndarray:
 
 def _count_within(image: np.ndarray, kernel: np.ndarray) -> np.ndarray:
     """Exact integer counts of True pixels of ``image`` within the kernel around each pixel."""
+    from scipy.signal import fftconvolve
     return np.rint(fftconvolve(image.astype(float), kernel, mode="same")).astype(np.int64)
 
 

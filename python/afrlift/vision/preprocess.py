@@ -7,8 +7,7 @@ import numpy as np
 import torch
 
 from afrlift.vision._checks import check_choice
-
-MEDIAN_KSIZES = (0, 1, 3, 5, 7)
+from afrlift.vision.choices import MEDIAN_KSIZES
 
 
 def preprocess(images: np.ndarray, median_ksize: int = 3) -> np.ndarray:

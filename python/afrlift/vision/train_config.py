@@ -12,8 +12,7 @@ import inspect
 from dataclasses import asdict, dataclass, field, replace
 
 from afrlift.vision._checks import check_choice, check_range
-from afrlift.vision.models import MODELS
-from afrlift.vision.preprocess import MEDIAN_KSIZES
+from afrlift.vision.choices import MEDIAN_KSIZES, MODEL_NAMES
 
 LR_SCHEDULES = ("cosine", "step", "plateau", "constant", "cosine_time")
 AMP_MODES = ("auto", "on", "off")
@@ -99,9 +98,10 @@ class TrainConfig:
     progress: bool = True
 
     def __post_init__(self) -> None:
-        check_choice("TrainConfig.model", self.model, tuple(MODELS))
+        check_choice("TrainConfig.model", self.model, MODEL_NAMES)
         if not isinstance(self.model_kwargs, dict):
             raise ValueError(f"TrainConfig.model_kwargs must be a dict, got {self.model_kwargs!r}")
+        from afrlift.vision.models import MODELS   # torch: only once a config is built
         allowed = set(inspect.signature(MODELS[self.model].__init__).parameters) - {"self"}
         for key in self.model_kwargs:
             check_choice(f"TrainConfig.model_kwargs key for {self.model}", key, sorted(allowed))
