@@ -2,6 +2,9 @@
 
     python tools/drum_demo.py --out outputs/drum --seconds 1.0
 
+Writes ``<out>/drum_NNNNN_{particles,meshes}.vtp`` and ``<out>/drum_{particles,meshes}.pvd``
+(open the .pvd in ParaView: a time series at the simulated times).
+
 Prints the kinetic energy as it goes and the dynamic angle of repose of the bed at the end.
 """
 from __future__ import annotations
@@ -12,7 +15,7 @@ import pathlib
 import numpy as np
 from tqdm import tqdm
 
-from afrlift.dem import Material, Rotation, Simulation
+from afrlift.dem import Material, Rotation, Simulation, VtkSeries
 
 
 def drum_mesh(radius: float, width: float, segments: int = 48) -> tuple[np.ndarray, np.ndarray]:
@@ -51,9 +54,10 @@ def main() -> None:
         print(f"inserted {n} particles")
         steps = int(args.seconds / sim.dt)
         per_frame = max(1, steps // args.frames)
+        series = VtkSeries(out / "drum")
         for frame in tqdm(range(args.frames), desc="drum"):
             sim.step(per_frame)
-            sim.write_vtk(out / f"drum_{frame:04d}")
+            series.write(sim)
         a = sim.extract_atoms()
         x, z = a["x"][:, 0], a["x"][:, 2]
         slope = np.polyfit(x[z > np.percentile(z, 80)], z[z > np.percentile(z, 80)], 1)[0]

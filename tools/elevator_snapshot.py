@@ -5,8 +5,9 @@ and optionally a VTK time series of the run for ParaView.
 
 Writes ``<out-dir>/head.png`` (buckets, casing, hood, chute lip, the particles the camera sees
 in the window at one discharge phase, window / reward window / fall-back region outlined) and
-``<out-dir>/vtk/elevator_NNNNN_{particles,meshes}.vtk`` every 0.02 s (ParaView opens the
-numbered files as one time series).
+``<out-dir>/vtk/elevator_NNNNN_{particles,meshes}.vtp`` every 0.02 s with the collections
+``<out-dir>/vtk/elevator_{particles,meshes}.pvd`` (ParaView opens a .pvd as one time series at
+the simulated times).
 """
 from __future__ import annotations
 
@@ -109,7 +110,7 @@ def main(argv=None) -> None:
     if not rec.frames:
         raise SystemExit("the record has no window frames to draw")
     draw(rec, sc, out / "head.png", min(a.frame, len(rec.frames) - 1))
-    n_vtk = len(list((out / "vtk").glob("*_particles.vtk"))) if vtk else 0
+    n_vtk = len(list((out / "vtk").glob("*_particles.vtp"))) if vtk else 0
     print(f"wrote {out / 'head.png'} and {n_vtk} VTK steps under {out / 'vtk'}; "
           f"m_o/m_i = {rec.outlet_share:.3f}")
 

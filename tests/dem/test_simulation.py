@@ -82,11 +82,12 @@ def test_write_vtk_writes_particles_and_meshes(tmp_path, box_sim):
     sim.add_mesh([[0, 0, 0.1], [0.1, 0, 0.1], [0, 0.1, 0.1]], [[0, 1, 2]], t)
     sim.insert_box((0, 0, 0.2), (0.2, 0.2, 0.3), [0.01], [1.0], t, count=10, seed=0)
     parts, meshes = sim.write_vtk(tmp_path / "out" / "step0")
-    text = open(parts).read()
-    assert text.startswith("# vtk DataFile Version 3.0")
-    assert "POINTS 10 double" in text and "SCALARS radius double 1" in text
-    mtext = open(meshes).read()
-    assert "POLYGONS 1 4" in mtext
+    # VTK XML PolyData, binary (appended raw): the XML header is text, the arrays follow it.
+    text = open(parts, "rb").read().split(b"<AppendedData")[0].decode()
+    assert text.startswith('<?xml version="1.0"?>\n<VTKFile type="PolyData"')
+    assert 'NumberOfPoints="10"' in text and 'type="Float64" Name="radius"' in text
+    mtext = open(meshes, "rb").read().split(b"<AppendedData")[0].decode()
+    assert 'NumberOfPolys="1"' in mtext
 
 
 def test_same_run_on_one_and_two_threads_gives_the_same_bits(wood):

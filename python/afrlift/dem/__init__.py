@@ -5,6 +5,7 @@
 from afrlift.dem.materials import Material
 from afrlift.dem.motion import Arc, BeltMotion, BeltPath, Line, Rotation, Translation
 from afrlift.dem.simulation import DemArgumentError, DemBlowUpError, DemError, Simulation
+from afrlift.dem.vtk_series import VtkSeries
 
 __all__ = ["Simulation", "Material", "Translation", "Rotation", "BeltPath", "Line", "Arc",
-           "BeltMotion", "DemError", "DemArgumentError", "DemBlowUpError"]
+           "BeltMotion", "DemError", "DemArgumentError", "DemBlowUpError", "VtkSeries"]

@@ -416,10 +416,15 @@ class Simulation:
         self._call(lib.dem_timestep_limits, r, h)
         return {"rayleigh": float(r[0]), "hertz": float(h[0])}
 
-    def write_vtk(self, prefix: Union[str, os.PathLike]) -> tuple[str, str]:
-        """Writes ``<prefix>_particles.vtk`` and ``<prefix>_meshes.vtk`` (legacy VTK)."""
+    def write_vtk(self, prefix: Union[str, os.PathLike], fmt: str = "vtp") -> tuple[str, str]:
+        """Writes ``<prefix>_particles.<fmt>`` and ``<prefix>_meshes.<fmt>``: VTK XML, binary,
+        with the simulated time as the field ``TimeValue``. ``fmt`` 'vtp' (PolyData, ParaView's
+        choice for particles) or 'vtu' (UnstructuredGrid, for readers of grids only, as meshio).
+        A time series with a ``.pvd`` collection: :class:`afrlift.dem.VtkSeries`."""
+        if fmt not in ("vtp", "vtu"):
+            raise ValueError(f"write_vtk fmt = {fmt!r}; allowed: 'vtp', 'vtu'")
         prefix = os.fspath(prefix)
-        parts, meshes = prefix + "_particles.vtk", prefix + "_meshes.vtk"
+        parts, meshes = f"{prefix}_particles.{fmt}", f"{prefix}_meshes.{fmt}"
         os.makedirs(os.path.dirname(os.path.abspath(parts)), exist_ok=True)
         self._call(lib.dem_write_vtk, parts.encode(), meshes.encode())
         return parts, meshes

@@ -70,9 +70,10 @@ def run_measurement(req: MeasurementRequest, cache_dir=None, vtk_prefix=None,
 
     ``cache_dir``: where settled fills are cached (default: a ``fills`` folder in the
     current directory). ``vtk_prefix``: if given, write a VTK time series every
-    ``vtk_interval`` s of simulated time.
+    ``vtk_interval`` s of simulated time (``<prefix>_NNNNN_{particles,meshes}.vtp`` and the
+    collections ``<prefix>_{particles,meshes}.pvd`` with the simulated times).
     """
-    from afrlift.dem import Simulation
+    from afrlift.dem import Simulation, VtkSeries
 
     t_wall = _time.perf_counter()
     sc, mat, psd, run, v = req.scene, req.material, req.psd, req.run, req.speed
@@ -132,6 +133,7 @@ def run_measurement(req: MeasurementRequest, cache_dir=None, vtk_prefix=None,
         psteps = 0.0
         probe = max(1, int(round(run.probe_interval / dt)))
         vtk_every = max(1, int(round(vtk_interval / dt))) if vtk_prefix else 0
+        vtk_series = VtkSeries(vtk_prefix) if vtk_prefix else None
         vtk_k = 0
         ev = 0
         entered = 0
@@ -179,7 +181,7 @@ def run_measurement(req: MeasurementRequest, cache_dir=None, vtk_prefix=None,
             psteps += natoms * n_steps
             if vtk_every and int(round(sim.time / dt)) // vtk_every > vtk_k:
                 vtk_k = int(round(sim.time / dt)) // vtk_every
-                sim.write_vtk(f"{vtk_prefix}_{vtk_k:05d}")
+                vtk_series.write(sim, vtk_k)
             atoms = sim.extract_atoms()
             tracker.observe(atoms, sim.time)
             _release_angles(scene, measured, tracker, atoms, release, prof)
