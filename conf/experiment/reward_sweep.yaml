@@ -2,8 +2,8 @@
 # Reward-hyperparameter sweep over the outcome store (the records are simulated once; every
 # job retrains the agent with other Eq. (1) constants and evaluates it). Ends with
 # sweep_table.csv/html (agent success against the settings) in the multirun directory.
-#   python -m orchestrator +experiment=reward_sweep -m
-#   python -m orchestrator +experiment=reward_sweep -m reward.red_threshold=0.2,0.3 reward.eps_px=15,30
+#   python -m orchestrator -m +experiment=reward_sweep
+#   python -m orchestrator -m +experiment=reward_sweep reward.red_threshold=0.2,0.3 reward.eps_px=15,30
 defaults:
   - wood
   - override /hydra/launcher: local

@@ -1,5 +1,5 @@
 # SLURM clusters: Hydra's submitit launcher (pip install hydra-submitit-launcher).
-#   python -m orchestrator +experiment=reward_sweep -m hydra/launcher=slurm \
+#   python -m orchestrator -m +experiment=reward_sweep hydra/launcher=slurm \
 #       hydra.launcher.partition=cpu scale=full
 # One job per sweep point; each job gets cpus_per_task cores for its A3C workers / DEM fill.
 # The outcome store (paths.store_dir) must be on a shared file system (records are locked
