@@ -12,8 +12,8 @@ ground-truth masks. Keyword arguments choose the rest::
     from afrlift.control import BucketElevatorConfig, make_env
     env = make_env(BucketElevatorConfig(material="paper"))       # the same, from a typed config
 
-A state not yet in the store is simulated once (tens of CPU seconds at laptop size) and read
-from disk after that, by every process: ``gymnasium.vector.AsyncVectorEnv`` of environments
+A state not yet in the store is simulated once (one DEM measurement) and read from disk after
+that, by every process: ``gymnasium.vector.AsyncVectorEnv`` of environments
 made by id shares one store, which locks each record while it is written.
 
 The wiring used by A3C (``measure``, ``masks``, ``contexts``) is still accepted as keywords, and
