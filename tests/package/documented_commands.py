@@ -1,9 +1,9 @@
-"""The shell commands that README.md, docs/*.md and the configs' comments tell a user to run.
+"""The shell commands that README.md, docs/**/*.md and the configs' comments tell a user to run.
 
 A command is a line of a fenced code block (any language but Python) or a ``#   `` comment line
 of a YAML file under conf/ (where a trailing ``(note)`` annotates it), that starts with a program of :data:`PROGRAMS` (after ``VAR=value``
-assignments). Continuation lines (trailing backslash) are joined, ``&&`` chains are split and
-trailing ``# comments`` dropped.
+assignments). Continuation lines (trailing backslash) are joined, ``&&`` chains are split,
+trailing ``# comments`` and usage-style optional parts (``[--opt VALUE]``) dropped.
 """
 from __future__ import annotations
 
@@ -32,6 +32,7 @@ class Command:
 
 def _split(text: str, where: str) -> list[Command]:
     out = []
+    text = re.sub(r"\s\[-[^\]]*\]", "", text)     # "[--opt VALUE]": a usage line's optional part
     for part in re.split(r"\s&&\s", text):
         first = [w for w in part.split() if not _ASSIGN.match(w)][:1]
         if first != [] and first[0] not in PROGRAMS or not first:
@@ -99,7 +100,7 @@ def yaml_comment_commands(path: pathlib.Path) -> list[Command]:
 
 
 def documented_commands() -> list[Command]:
-    files = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+    files = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
     cmds = [c for f in files if f.exists() for c in markdown_commands(f)]
     cmds += [c for f in sorted((ROOT / "conf").rglob("*.yaml")) for c in yaml_comment_commands(f)]
     return cmds

@@ -8,6 +8,9 @@ its options parse and its files exist; nothing is run to completion.
   patched to stop right after parsing, so an unknown or mistyped option fails here.
 * ``bash X.sh``: the script exists and ``bash -n`` parses it.
 * ``pip install -e .`` / ``pip install 'afrlift[extra]'``: the project and the extra exist.
+* ``python -m pytest ...``: the test paths exist and a ``-m`` marker is declared.
+* ``cmake -S DIR ...`` / ``cmake --build DIR``: DIR has the CMakeLists.txt / is the -B of the
+  line before; ``ctest ...``: ctest accepts the options (``-N``: lists, runs nothing).
 * ``paraview F``: F is a kind of file the project writes (.pvd, .vtp, .vtu).
 """
 from __future__ import annotations
@@ -91,6 +94,35 @@ def check_pip(cmd: Command, args: list[str]) -> None:
             assert not extra or extra in extras, f"{cmd}: extra {extra!r} is not declared"
 
 
+def check_pytest(cmd: Command, args: list[str]) -> None:
+    markers = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["pytest"]["ini_options"]["markers"]
+    names = {m.split(":")[0].strip() for m in markers}
+    it = iter(args)
+    for a in it:
+        if a == "-m":
+            expr = next(it)
+            used = set(re.findall(r"[A-Za-z_]\w*", expr)) - {"not", "and", "or"}
+            assert used <= names, f"{cmd}: marker(s) {sorted(used - names)} are not declared"
+        elif not a.startswith("-"):
+            assert (ROOT / a.split("::")[0]).exists(), f"{cmd}: {a} does not exist"
+
+
+def check_cmake(cmd: Command, args: list[str]) -> None:
+    if "-S" in args:
+        assert (ROOT / args[args.index("-S") + 1] / "CMakeLists.txt").is_file(), cmd
+    else:
+        assert args[:1] == ["--build"] and len(args) >= 2, f"{cmd}: cmake -S ... or --build DIR"
+
+
+def check_ctest(cmd: Command, args: list[str]) -> None:
+    import shutil
+    if shutil.which("ctest") is None or not (ROOT / "build").is_dir():
+        pytest.skip("ctest or the build directory is not here")
+    out = subprocess.run(["ctest", *args, "-N"], cwd=ROOT, capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 0, f"{cmd}\n{out.stderr}"
+
+
 @pytest.mark.parametrize("cmd", COMMANDS, ids=[c.where for c in COMMANDS])
 def test_documented_command_is_accepted(cmd: Command):
     argv = list(cmd.argv)
@@ -98,6 +130,8 @@ def test_documented_command_is_accepted(cmd: Command):
     if _python(cmd.argv):
         if argv[1:3] == ["-m", "orchestrator"]:
             return check_orchestrator(cmd, argv[3:])
+        if argv[1:3] == ["-m", "pytest"]:
+            return check_pytest(cmd, argv[3:])
         assert argv[1].endswith(".py"), f"{cmd}: python runs a script of tools/ or -m orchestrator"
         return check_script(cmd, argv[1], argv[2:])
     if argv[0] == "bash":
@@ -107,6 +141,12 @@ def test_documented_command_is_accepted(cmd: Command):
         return None
     if argv[0] == "pip":
         return check_pip(cmd, argv[1:])
+    if argv[0] == "cmake":
+        return check_cmake(cmd, argv[1:])
+    if argv[0] == "ctest":
+        return check_ctest(cmd, argv[1:])
+    if argv[0] == "pytest":
+        return check_pytest(cmd, argv[1:])
     if argv[0] == "paraview":
         assert argv[1].endswith((".pvd", ".vtp", ".vtu")), (
             f"{cmd}: the project writes .pvd collections of .vtp files, not {argv[1]!r}")
