@@ -7,7 +7,8 @@ from afrlift.dem.motion import Arc, BeltMotion, BeltPath, Line, Rotation, Transl
 from afrlift.dem.simulation import (DemArgumentError, DemBlowUpError, DemError,
                                     DemInsertionError, DemInsertionShortfall, InsertionReport,
                                     Simulation, timestep_limits)
+from afrlift.dem.vtk_series import VtkSeries
 
 __all__ = ["Simulation", "Material", "Translation", "Rotation", "BeltPath", "Line", "Arc",
            "BeltMotion", "DemError", "DemArgumentError", "DemBlowUpError", "DemInsertionError",
-           "DemInsertionShortfall", "InsertionReport", "timestep_limits"]
+           "DemInsertionShortfall", "InsertionReport", "timestep_limits", "VtkSeries"]
