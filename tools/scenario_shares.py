@@ -52,8 +52,8 @@ def main() -> None:
     unknown = [n for n in args.scenarios if n not in by_name]
     if unknown:
         raise SystemExit(f"--scenarios {unknown} not in experiment {args.experiment!r}; allowed: {sorted(by_name)}")
-    from orchestrator.adapters import StoreMeasure
-    measure = StoreMeasure.from_plan(plan)
+    from afrlift.pipeline.plan import measure as store_measure
+    measure = store_measure(plan)
     jobs = [(measure, by_name[n].context, v) for n in args.scenarios for v in args.speeds]
     t0 = time.perf_counter()
     with ProcessPoolExecutor(max(1, args.workers)) as ex:

@@ -1,4 +1,5 @@
-"""``run(cfg)``: the config into the library's dataclasses once, then the stages in order."""
+"""``run(cfg)``: the config into the library's typed configs once, then one loop over the stage
+list (``afrlift.pipeline.stages``), then the report and ``metrics.json``."""
 from __future__ import annotations
 
 import json
@@ -8,11 +9,17 @@ import time
 
 from omegaconf import DictConfig, OmegaConf
 
-from orchestrator.build import ConfigError, Plan, build_plan
-from orchestrator import stages as S
-from orchestrator.report import write_report
+from afrlift.pipeline import Cache, Plan
+from afrlift.pipeline.publish import publish
+from afrlift.pipeline.report import write_report
+from afrlift.pipeline.results import plain
+from afrlift.pipeline.stages import REPORT, to_run
+from orchestrator.build import ConfigError, build_plan
 
 log = logging.getLogger("orchestrator")
+
+SUMMARY_LEAVES_OUT = ("rows", "table4", "agreement", "traces", "sweeps", "searches")
+"""Result fields too long for metrics.json (the run directory has them as files)."""
 
 
 def _hydra_dirs() -> tuple[pathlib.Path | None, pathlib.Path | None]:
@@ -37,7 +44,7 @@ def run(cfg: DictConfig, out_dir: str | pathlib.Path | None = None,
     c = OmegaConf.to_container(cfg, resolve=True, throw_on_missing=True)
     (out / "config_resolved.yaml").write_text(OmegaConf.to_yaml(OmegaConf.create(c)), encoding="utf-8")
     plan = build_plan(c, base)
-    return run_plan(plan, out)["metric"]
+    return run_stages(plan, out)["metric"]
 
 
 def _usable_start_method() -> None:
@@ -48,44 +55,39 @@ def _usable_start_method() -> None:
         mp.set_start_method("spawn", force=True)
 
 
-def run_plan(plan: Plan, out: pathlib.Path) -> dict:
+def run_stages(plan: Plan, out: pathlib.Path) -> dict:
+    """The stages of ``plan`` (and those they need) in order, their files and figures into
+    ``out``, then the report; returns what ``metrics.json`` holds."""
     _usable_start_method()
-    rc = S.RunContext(plan, out)
-    timings: dict[str, float] = {}
-    rc.results["timings"] = timings
+    cache = Cache(plan.cache_dir, plan.store_dir)
+    results, figures, timings = {}, {}, {}
     t_all = time.perf_counter()
-    log.info("run %s: stages %s, cache %s, output %s", plan.experiment, list(plan.stages),
+    stages = to_run(plan)
+    log.info("run %s: stages %s, cache %s, output %s", plan.experiment, [s.NAME for s in stages],
              plan.cache_dir, out)
-    steps = {"fill": S.stage_fill, "dataset": lambda r: r.dataset(), "segmenter": lambda r: r.segmenter(),
-             "a3c": lambda r: r.a3c(), "evaluate": S.stage_evaluate, "sweep": S.stage_sweep}
-    for name in S.__dict__.get("ORDER", ("fill", "dataset", "segmenter", "a3c", "evaluate", "sweep")):
-        if name not in plan.stages:
-            continue
+    for stage in stages:
         t0 = time.perf_counter()
-        log.info("stage %s ...", name)
-        rc.results["stages"][name] = steps[name](rc)
-        timings[name] = time.perf_counter() - t0
-    # stages pulled in as prerequisites are reported too
-    for name in ("dataset", "segmenter", "a3c"):
-        if name in rc._memo and name not in rc.results["stages"]:
-            rc.results["stages"][name] = rc._memo[name]
-    metrics = dict(rc.results["stages"].get("evaluate", {}).get("metrics", {}))
-    if "sweep" in rc.results["stages"]:
-        metrics["best_outlet_share"] = rc.results["stages"]["sweep"]["best_outlet_share"]
+        log.info("stage %s ...", stage.NAME)
+        inputs, config = stage.inputs_for(plan, results)
+        results[stage.NAME] = stage.run(inputs, config, cache)
+        figures[stage.NAME] = publish(stage.NAME, results[stage.NAME], plan, results, out)
+        timings[stage.NAME] = time.perf_counter() - t0
+    metrics = dict(results["evaluate"].metrics) if "evaluate" in results else {}
+    if "sweep" in results:
+        metrics["best_outlet_share"] = results["sweep"].best_outlet_share
     metric = metrics.get(plan.metric, float("nan"))
     timings["total"] = time.perf_counter() - t_all
-    if "report" in plan.stages:
+    if REPORT in plan.stages:
         t0 = time.perf_counter()
-        write_report(rc)
-        timings["report"] = time.perf_counter() - t0
-        write_report(rc)   # again, so the table shows the report's own time
+        write_report(plan, results, figures, timings, out)
+        timings[REPORT] = time.perf_counter() - t0
     summary = {"experiment": plan.experiment, "metric_name": plan.metric, "metric": metric,
                "metrics": metrics, "timings": timings,
-               "stages": {k: {kk: vv for kk, vv in v.items() if kk not in ("rows", "table4", "agreement")}
-                          for k, v in rc.results["stages"].items()}}
-    (out / "metrics.json").write_text(json.dumps(summary, indent=1, default=S._default), encoding="utf-8")
+               "stages": {k: {**{f: v for f, v in r.to_dict().items() if f not in SUMMARY_LEAVES_OUT},
+                              "figures": figures[k]} for k, r in results.items()}}
+    (out / "metrics.json").write_text(json.dumps(plain(summary), indent=1, default=str), encoding="utf-8")
     log.info("run %s done in %.1f s: %s = %s", plan.experiment, timings["total"], plan.metric, metric)
     return summary
 
 
-__all__ = ["run", "run_plan", "ConfigError"]
+__all__ = ["run", "run_stages", "ConfigError"]

@@ -9,7 +9,10 @@ import sys
 import pytest
 from omegaconf import OmegaConf
 
-from orchestrator.adapters import RecordMasks, RenderSpec, StoreMeasure, content_key
+from afrlift.elevator import StoreMeasure
+from afrlift.hashing import content_key
+from afrlift.pipeline.plan import measure
+from afrlift.vision.record_frames import RecordMasks, RenderSpec
 from orchestrator.build import ConfigError, build_plan
 
 from conftest import ROOT, TINY, compose_cfg
@@ -54,9 +57,9 @@ def test_control_experiment_holds_table4_and_its_random_scenarios_out_of_trainin
 def test_full_scale_has_the_articles_sizes(tmp_path):
     plan = plan_of(["+experiment=wood", "scale=full"], tmp_path)
     assert plan.scene.buckets_measured == 5 and not plan.scene.slice          # 5 buckets, full width
-    d = plan.vision["data"]
-    assert (d["train_images"], d["test_images"]) == (3380, 820)                   # Table 1
-    assert abs(d["width"] * d["height"] / (496 * 320) - 1) < 0.02      # the article's pixel count
+    d = plan.vision.data
+    assert (d.train_images, d.test_images) == (3380, 820)                   # Table 1
+    assert abs(d.width * d.height / (496 * 320) - 1) < 0.02      # the article's pixel count
     assert plan.train.model_kwargs == {"width": 64} and plan.train.epochs == 30 and plan.train.lr == 1e-3
     a = plan.a3c                                                               # Table 2
     assert (a.processes, a.episodes_per_process, a.max_steps, a.lr, a.gamma, a.hidden) == (10, 22, 25, 1e-3, 0.99, 32)
@@ -147,7 +150,8 @@ def test_library_imports_without_hydra_or_omegaconf():
 def test_measure_maps_context_to_request_and_pickles(tmp_path):
     from afrlift.control import ElevatorContext
     plan = plan_of(["+experiment=wood", *TINY], tmp_path)
-    m = pickle.loads(pickle.dumps(StoreMeasure.from_plan(plan)))
+    m = pickle.loads(pickle.dumps(measure(plan)))
+    assert isinstance(m, StoreMeasure)
     req = m.request(ElevatorContext("paper", (0.43, 0.05, 0.52), 0.5), 1.2500000001)
     assert req.material.name == "paper" and req.material.density == 80.0
     assert req.psd.fractions == (0.43, 0.05, 0.52) and req.psd.basis == "mass"

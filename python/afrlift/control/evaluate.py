@@ -7,7 +7,7 @@ random ones whose PSDs are held out from training (:func:`random_scenarios`).
 """
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from typing import Sequence
 
 import numpy as np
@@ -27,6 +27,10 @@ class Scenario:
 
     def to_dict(self) -> dict:
         return {"name": self.name, "context": self.context.to_dict(), "start_speed": self.start_speed}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Scenario":
+        return cls(d["name"], ElevatorContext.from_dict(d["context"]), float(d["start_speed"]))
 
 
 def table4_scenarios(infeed_rate: float = 0.5) -> list[Scenario]:
@@ -89,6 +93,11 @@ class EpisodeTrace:
         d["scenario"] = self.scenario.to_dict()
         d["steps"] = self.steps
         return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "EpisodeTrace":
+        names = {f.name for f in fields(cls)} - {"scenario"}
+        return cls(Scenario.from_dict(d["scenario"]), **{k: d[k] for k in names if k in d})
 
 
 def _add(trace: EpisodeTrace, outcome, reward: float) -> None:

@@ -15,7 +15,8 @@ from afrlift.elevator.record import RECORD_VERSION, RecordError, RunRecord
 from afrlift.elevator.request import CODE_VERSION, MeasurementRequest, RunConfig
 from afrlift.elevator.scene_config import SceneConfig
 from afrlift.elevator.store import OutcomeStore
+from afrlift.elevator.store_measure import StoreMeasure
 
 __all__ = ["CODE_VERSION", "Infeed", "MaterialConfig", "MeasurementRequest", "OutcomeStore",
            "PSD", "RECORD_VERSION", "RecordError", "RunConfig", "RunRecord", "SceneConfig",
-           "WallConfig", "WindowFrame", "WindowGeometry"]
+           "StoreMeasure", "WallConfig", "WindowFrame", "WindowGeometry"]

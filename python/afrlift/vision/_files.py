@@ -10,14 +10,7 @@ import cv2
 import numpy as np
 
 from afrlift._atomic import write_bytes_atomic
-
-
-def sha256_file(path: str | os.PathLike) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
+from afrlift.hashing import sha256_file  # noqa: F401  (re-exported for the dataset and sprite bank)
 
 
 def encode_png(image: np.ndarray) -> bytes:

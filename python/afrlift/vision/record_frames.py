@@ -1,68 +1,25 @@
-"""The two picklable callables the control stage needs (docs/control.md, "Wiring"):
+"""A record's window frames as camera images and masks (Algorithm 2), cached on disk.
 
-* :class:`StoreMeasure` ``(context, speed) -> RunRecord``: an ``afrlift.control``
-  ElevatorContext and a belt speed become an ``afrlift.elevator`` MeasurementRequest, served by
-  ``OutcomeStore(root).get_or_run`` (simulated once, then read from disk by every process).
-* :class:`RecordMasks` ``(record) -> [mask (H, W) bool]``: the record's window frames rendered
-  by the vision compositor (Algorithm 2) and segmented by the trained Segmenter, or the
-  compositor's ground truth. Sprite bank, compositor and network are built lazily in each
-  worker process (never pickled); masks are cached on disk by content (record key + everything
-  that determines the images and the network), so a rerun or a reward sweep segments nothing.
+* :class:`RenderSpec`: how frames become images (size, sprite bank, style, seed); all of it is
+  part of the masks' key.
+* :class:`RecordRenderer`: every frame of a record rendered by the compositor (seeded by the
+  record's key): images and ground-truth masks.
+* :class:`RecordMasks` ``(record) -> [mask (H, W) bool]``: the compositor's ground truth or the
+  trained Segmenter's prediction on the rendered images. Sprite bank, compositor and network
+  are built lazily in each worker process (never pickled); masks are cached as
+  ``<cache_dir>/<key>/<record key>.npz`` by content (record key + everything that determines
+  the images and the network), so a rerun or a reward sweep segments nothing.
 """
 from __future__ import annotations
 
-import hashlib
-import json
 import pathlib
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from afrlift._atomic import atomic_path
-from afrlift.control.context import ElevatorContext
-from afrlift.elevator import PSD, Infeed, MeasurementRequest, OutcomeStore, RunRecord
-from afrlift.vision._files import sha256_file
-
-
-def content_key(obj, n: int = 16) -> str:
-    """Stable short hash of a JSON-serialisable object (keys sorted)."""
-    text = json.dumps(obj, sort_keys=True, separators=(",", ":"), default=str)
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:n]
-
-
-@dataclass(frozen=True)
-class StoreMeasure:
-    """``measure(context, speed) -> RunRecord`` through the outcome store at ``store_root``."""
-
-    store_root: str
-    scene: object
-    materials: tuple
-    """(name, MaterialConfig) pairs; a context's material picks one by name."""
-    radii: tuple
-    dem: object
-    seed: int = 0
-
-    @classmethod
-    def from_plan(cls, plan) -> "StoreMeasure":
-        return cls(store_root=str(plan.store_dir), scene=plan.scene,
-                   materials=tuple(sorted(plan.materials.items())), radii=tuple(plan.psd.radii),
-                   dem=plan.dem, seed=plan.seed)
-
-    def request(self, context: ElevatorContext, speed: float) -> MeasurementRequest:
-        mats = dict(self.materials)
-        if context.material not in mats:
-            raise ValueError(f"context material {context.material!r} has no material config; "
-                             f"allowed: {sorted(mats)}")
-        return MeasurementRequest(scene=self.scene, material=mats[context.material],
-                                  psd=PSD(fractions=tuple(context.psd), radii=self.radii, basis="mass"),
-                                  infeed=Infeed(float(context.infeed_rate), "m/s"),
-                                  speed=round(float(speed), 6), seed=self.seed, run=self.dem)
-
-    def __call__(self, context: ElevatorContext, speed: float) -> RunRecord:
-        return OutcomeStore(self.store_root).get_or_run(self.request(context, speed))
-
-    def cached(self, context: ElevatorContext, speed: float) -> bool:
-        return self.request(context, speed) in OutcomeStore(self.store_root)
+from afrlift.elevator import RunRecord
+from afrlift.hashing import content_key, sha256_file
 
 
 @dataclass(frozen=True)

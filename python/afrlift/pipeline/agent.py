@@ -1,0 +1,132 @@
+"""Stage ``a3c`` (the agent): A3C on the environment served by the outcome store and the
+masks (Table 2).
+
+Cached by everything that changes what the agent experiences (its config less bookkeeping, the
+env, the contexts, the measurement's scene, materials, numerics, seed and radii, the masks'
+key); training resumes from its checkpoint. The masks of every training state are computed
+first, so the worker processes only read them.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import logging
+import pathlib
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from afrlift.control import ElevatorContext, EnvConfig
+from afrlift.control.a3c import A3CConfig
+from afrlift.elevator import StoreMeasure
+from afrlift.pipeline.cache import Cache
+from afrlift.pipeline.plan import Plan, measure, reward_masks, train_states
+from afrlift.pipeline.progress import bar
+from afrlift.pipeline.results import StageResult
+from afrlift.vision.record_frames import RecordMasks
+
+NAME = "a3c"
+log = logging.getLogger("afrlift.pipeline")
+
+A3C_NON_RESULT_KEYS = ("run_name", "log_every_step", "checkpoint_every", "lock_timeout_s",
+                       "max_restarts", "start_method")
+"""A3CConfig fields that are not part of the agent's key."""
+
+
+@dataclass(frozen=True)
+class AgentInputs:
+    measure: StoreMeasure
+    masks: RecordMasks
+    """The masks the reward sees."""
+    contexts: Any
+    """The training-context sampler."""
+    mask_states: tuple[tuple[ElevatorContext, float], ...]
+    """States whose masks are computed before training (those in the store)."""
+    experiment: str = "default"
+    """Names the training run when ``a3c.run_name`` is empty."""
+    progress: bool = False
+
+
+@dataclass(frozen=True)
+class AgentConfig:
+    a3c: A3CConfig
+    env: EnvConfig
+
+
+@dataclass(frozen=True)
+class AgentResult(StageResult):
+    key: str
+    dir: str
+    """The training directory (model.pt, steps.csv, episodes.csv, summary.json, ...)."""
+    cached: bool
+    summary: dict
+    """The trainer's summary.json (episodes, env steps, optimizer steps, distinct states, ...)."""
+    masks_key: str
+    masks_precomputed: int
+    train_success_last20pct: float
+    wall_s: float
+
+    @property
+    def model_path(self) -> pathlib.Path:
+        return pathlib.Path(self.dir) / "model.pt"
+
+
+def agent_key(inputs: AgentInputs, config: AgentConfig, cache: Cache) -> str:
+    m = inputs.measure
+    return cache.key({"a3c": {k: v for k, v in config.a3c.to_dict().items() if k not in A3C_NON_RESULT_KEYS},
+                      "env": dataclasses.asdict(config.env), "contexts": repr(inputs.contexts),
+                      "measure": {"scene": m.scene.to_dict(),
+                                  "materials": {k: mat.to_dict() for k, mat in m.materials},
+                                  "dem": dataclasses.asdict(m.dem), "seed": m.seed, "radii": list(m.radii)},
+                      "masks": inputs.masks.key, "v": 1})
+
+
+def _success_share(episodes_csv: pathlib.Path) -> float:
+    from afrlift.control.logs import read_csv
+    eps = read_csv(episodes_csv) if episodes_csv.exists() else []
+    last = eps[-max(1, len(eps) // 5):]
+    return float(np.mean([r["success"] in ("True", "1", "true") for r in last])) if last else float("nan")
+
+
+def run(inputs: AgentInputs, config: AgentConfig, cache: Cache) -> AgentResult:
+    from afrlift.control import EnvFactory
+    from afrlift.control.a3c import A3CTrainer
+    t0 = time.perf_counter()
+    n_masks = 0
+    for ctx, v in bar(inputs.mask_states, inputs.progress, desc=f"masks ({inputs.masks.source})",
+                      unit="record", leave=False):
+        if inputs.measure.cached(ctx, v):
+            inputs.masks(inputs.measure(ctx, v))
+            n_masks += 1
+    factory = EnvFactory(inputs.measure, inputs.masks, inputs.contexts, config.env)
+    key = agent_key(inputs, config, cache)
+    run_dir = cache.dir("a3c", key)
+    summary_path = run_dir / "summary.json"
+    a3c = config.a3c
+    budget = [a3c.episodes_per_process] * a3c.processes
+    cached = summary_path.exists() and json.loads(summary_path.read_text()).get("episodes_done") == budget
+    if not cached:
+        cfg = dataclasses.replace(a3c, run_name=a3c.run_name or f"{inputs.experiment}-{key}")
+        log.info("a3c %s: %d processes x %d episodes", key, cfg.processes, cfg.episodes_per_process)
+        A3CTrainer(cfg, factory, run_dir, n_actions=len(config.env.actions)).train(resume=True)
+    summary = json.loads(summary_path.read_text())
+    out = AgentResult(key=key, dir=str(run_dir), cached=cached, summary=summary,
+                      masks_key=inputs.masks.key, masks_precomputed=n_masks,
+                      train_success_last20pct=_success_share(run_dir / "episodes.csv"),
+                      wall_s=time.perf_counter() - t0)
+    log.info("a3c %s: %s episodes, %s env steps, %s distinct states (%s, %.1f s)", key,
+             summary.get("episodes"), summary.get("env_steps"), summary.get("distinct_states"),
+             "cached" if cached else "trained", out.wall_s)
+    return out
+
+
+def needs(plan: Plan) -> tuple[str, ...]:
+    return ("segmenter",) if plan.vision.mask_source == "segmenter" else ()
+
+
+def inputs_for(plan: Plan, done: dict) -> tuple[AgentInputs, AgentConfig]:
+    return (AgentInputs(measure(plan), reward_masks(plan, done.get("segmenter")), plan.contexts,
+                        tuple(train_states(plan)), plan.experiment, plan.progress),
+            AgentConfig(plan.a3c, plan.env))

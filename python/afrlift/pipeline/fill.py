@@ -1,0 +1,122 @@
+"""Stage ``fill``: simulate every record a later stage needs that the outcome store lacks.
+
+``run(requests, config, cache, execute=...)`` takes the list of measurement requests and an
+*executor*, a function ``(requests, store_root, workers, progress) -> iterable of (request,
+record)`` that measures them; records the store does not hold yet are written by this stage
+(the driver), so an executor may run them anywhere. :data:`EXECUTORS` names the available ones
+(``processes``: a local process pool, one DEM thread each, workers writing the store under its
+per-key locks).
+"""
+from __future__ import annotations
+
+import logging
+import multiprocessing as mp
+import time
+import traceback
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from typing import Callable, Iterable, Iterator, Sequence
+
+import numpy as np
+
+from afrlift.elevator import MeasurementRequest, OutcomeStore, RunRecord
+from afrlift.pipeline.cache import Cache
+from afrlift.pipeline.configs import FillConfig
+from afrlift.pipeline.plan import Plan, baseline_grid, measure, sweep_context, train_states
+from afrlift.pipeline.progress import bar
+from afrlift.pipeline.results import StageResult
+
+NAME = "fill"
+log = logging.getLogger("afrlift.pipeline")
+
+Executor = Callable[[Sequence[MeasurementRequest], str, int, bool],
+                    Iterable[tuple[MeasurementRequest, RunRecord]]]
+
+
+@dataclass(frozen=True)
+class FillInputs:
+    requests: tuple[MeasurementRequest, ...]
+    """Every request the later stages will make (duplicates are measured once)."""
+    progress: bool = False
+
+
+@dataclass(frozen=True)
+class FillResult(StageResult):
+    states: int
+    """Distinct requests."""
+    cached: int
+    """Of them, already in the store."""
+    simulated: int
+    wall_s: float
+    record_wall_s_mean: float
+    """Mean simulation wall time of the records simulated (nan if none)."""
+
+
+def _measure_in_store(request: MeasurementRequest, store_root: str) -> tuple[MeasurementRequest, RunRecord]:
+    try:
+        return request, OutcomeStore(store_root).get_or_run(request)
+    except Exception as exc:  # library exceptions need not pickle (DemError does not): re-raise as text
+        raise RuntimeError(f"measurement of {request.material.name} at {request.speed} m/s failed: "
+                           f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}") from None
+
+
+def execute_in_processes(requests: Sequence[MeasurementRequest], store_root: str, workers: int,
+                         progress: bool = False) -> Iterator[tuple[MeasurementRequest, RunRecord]]:
+    """Measure ``requests`` in ``workers`` spawned processes (in this one when 1)."""
+    workers = min(workers, len(requests))
+    if workers <= 1:
+        for r in bar(requests, progress, desc="fill outcome store", unit="record"):
+            yield _measure_in_store(r, store_root)
+        return
+    with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
+        futs = [pool.submit(_measure_in_store, r, store_root) for r in requests]
+        for f in bar(as_completed(futs), progress, total=len(futs), desc="fill outcome store",
+                     unit="record"):
+            yield f.result()
+
+
+EXECUTORS: dict[str, Executor] = {"processes": execute_in_processes}
+"""Executors by name."""
+
+
+def run(inputs: FillInputs, config: FillConfig, cache: Cache,
+        execute: Executor = execute_in_processes) -> FillResult:
+    store = cache.store
+    unique: dict[str, MeasurementRequest] = {}
+    for r in inputs.requests:
+        unique.setdefault(r.key(), r)
+    missing = [r for r in unique.values() if r not in store]
+    missing.sort(key=lambda r: r.speed)            # slow (low-speed, full-bucket) records first
+    log.info("fill: %d states needed, %d in the store, %d to simulate with %d workers",
+             len(unique), len(unique) - len(missing), len(missing), config.workers)
+    t0 = time.perf_counter()
+    walls = []
+    if missing:
+        for request, record in execute(missing, str(cache.store_root), config.workers, inputs.progress):
+            if request not in store:
+                store.put(request, record)
+            walls.append(record.wall_seconds)
+    out = FillResult(states=len(unique), cached=len(unique) - len(missing), simulated=len(missing),
+                     wall_s=time.perf_counter() - t0,
+                     record_wall_s_mean=float(np.mean(walls)) if walls else float("nan"))
+    log.info("fill: done in %.1f s (%d simulated)", out.wall_s, out.simulated)
+    return out
+
+
+def needs(plan: Plan) -> tuple[str, ...]:
+    return ()
+
+
+def inputs_for(plan: Plan, done: dict) -> tuple[FillInputs, FillConfig]:
+    """Every state the plan's later stages read: the training grid, the evaluation sweeps,
+    the Appendix A speeds."""
+    states = []
+    if plan.fill.train_grid and ({"dataset", "segmenter", "a3c", "evaluate"} & set(plan.stages)):
+        states += train_states(plan)
+    if plan.fill.eval_sweeps and "evaluate" in plan.stages:
+        for s in plan.scenarios:
+            states += [(s.context, float(v)) for v in baseline_grid(plan, s.context)]
+    if "sweep" in plan.stages:
+        states += [(sweep_context(plan), float(v)) for v in plan.sweep.speeds]
+    m = measure(plan)
+    return FillInputs(tuple(m.request(c, v) for c, v in states), plan.progress), plan.fill

@@ -1,0 +1,24 @@
+"""The stage list, defined once: the order in which a run calls the stages.
+
+Each stage module has ``NAME`` (its name in the config's ``stages``), ``run(inputs, config,
+cache) -> <Stage>Result``, ``inputs_for(plan, done) -> (inputs, config)`` (what it reads from
+the plan and the results ``done`` so far) and ``needs(plan)`` (the stages whose results it
+reads, run first even when the config does not list them). ``report`` comes last.
+"""
+from __future__ import annotations
+
+from afrlift.pipeline import agent, dataset, evaluation, fill, segmenter, sweep
+
+STAGES = (fill, dataset, segmenter, agent, evaluation, sweep)
+REPORT = "report"
+NAMES = tuple(s.NAME for s in STAGES) + (REPORT,)
+"""Every name ``stages`` in the config may hold, in run order."""
+
+
+def to_run(plan) -> list:
+    """The stage modules a run of ``plan`` calls, in order: those it lists and what they need."""
+    wanted = set(plan.stages)
+    for stage in reversed(STAGES):          # a stage only needs stages before it
+        if stage.NAME in wanted:
+            wanted.update(stage.needs(plan))
+    return [s for s in STAGES if s.NAME in wanted]
