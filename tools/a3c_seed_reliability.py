@@ -2,7 +2,7 @@
 
 Hogwild workers interleave their updates differently on every run, so a multi-process run is not
 reproducible and its success is a rate, not a yes/no: this script trains one agent per seed on
-the hand-built outcome table of ``tests/control/control_fixtures.py`` (success band 0.85-1.15 m/s
+the hand-built outcome table of ``afrlift.control.known_problem`` (success band 0.85-1.15 m/s
 for wood, 1.35-1.65 m/s for paper, a bowl of penalties either side), evaluates it greedily from
 six start speeds per material, and prints per seed the failed scenarios, then the share of seeds
 whose agent reached the band from every start.
@@ -14,17 +14,13 @@ from __future__ import annotations
 
 import argparse
 import pathlib
-import sys
 import tempfile
 import time
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "tests" / "control"))
-
-from control_fixtures import DiscMasks, TableMeasure, contexts, start_scenarios  # noqa: E402
-
-from afrlift.control import EnvFactory  # noqa: E402
-from afrlift.control.a3c import A3CConfig, A3CTrainer  # noqa: E402
-from afrlift.control.evaluate import evaluate  # noqa: E402
+from afrlift.control import EnvFactory
+from afrlift.control.a3c import A3CConfig, A3CTrainer
+from afrlift.control.evaluate import evaluate
+from afrlift.control.known_problem import DiscMasks, TableMeasure, contexts, start_scenarios
 
 
 def parse_overrides(items: list[str]) -> dict:

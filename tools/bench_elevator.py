@@ -2,7 +2,10 @@
 
     PYTHONPATH=python python tools/bench_elevator.py                    # laptop: head, 3 buckets, slice
     PYTHONPATH=python python tools/bench_elevator.py --full-scale       # 5 buckets, full width
-    PYTHONPATH=python python tools/bench_elevator.py --threads 2 --repeat 3
+    PYTHONPATH=python python tools/bench_elevator.py --threads 2 --repeat 3 -- scene.buckets_measured=1
+
+The request is the composed ``conf/`` without a scale (``~scale``: the scene, material and psd
+groups as written), plus any Hydra overrides after ``--``.
 
 Fills are settled first (cached in --fills) so the timing is of the record alone. Each timed
 record prints its wall and CPU seconds (this process, all threads) and the 1-minute load
@@ -25,11 +28,9 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
 
-import yaml  # noqa: E402
-
-from afrlift.elevator import (PSD, MaterialConfig, MeasurementRequest, RunConfig,  # noqa: E402
-                              SceneConfig)
 from afrlift.elevator.measure import run_measurement  # noqa: E402
+from afrlift.pipeline.plan import request  # noqa: E402
+from orchestrator.compose import compose_plan  # noqa: E402
 
 
 def main(argv=None) -> None:
@@ -42,14 +43,12 @@ def main(argv=None) -> None:
     ap.add_argument("--repeat", type=int, default=1, help="timed records (median reported)")
     ap.add_argument("--full-scale", action="store_true")
     ap.add_argument("--fills", default="fills")
+    ap.add_argument("overrides", nargs="*", help="Hydra overrides (after --)")
     a = ap.parse_args(argv)
-    conf = ROOT / "conf"
     scene = "elevator_full_width" if a.full_scale else "elevator"
-    req = MeasurementRequest(
-        scene=SceneConfig.from_dict(yaml.safe_load((conf / "scene" / f"{scene}.yaml").read_text())),
-        material=MaterialConfig.from_dict(yaml.safe_load((conf / "material" / f"{a.material}.yaml").read_text())),
-        psd=PSD.from_dict(yaml.safe_load((conf / "psd" / f"{a.psd}.yaml").read_text())),
-        speed=a.speed, run=RunConfig(threads=a.threads))
+    plan = compose_plan(["~scale", f"scene={scene}", f"psd={a.psd}", f"dem.threads={a.threads}",
+                         *a.overrides], ROOT)
+    req = request(plan, a.material, a.speed)
     t0 = time.perf_counter()
     run_measurement(req, cache_dir=a.fills)  # settles (or reads) the fills
     print(f"first call (incl. settling fills if not cached): {time.perf_counter() - t0:.1f} s",

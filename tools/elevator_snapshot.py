@@ -20,13 +20,13 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
 
 import numpy as np  # noqa: E402
-import yaml  # noqa: E402
 
-from afrlift.elevator import (PSD, MaterialConfig, MeasurementRequest, RunConfig,  # noqa: E402
-                              SceneConfig)
+from afrlift.elevator import SceneConfig  # noqa: E402
 from afrlift.elevator import geometry as geo  # noqa: E402
 from afrlift.elevator.measure import run_measurement  # noqa: E402
 from afrlift.elevator.scene import entry_arc_length  # noqa: E402
+from afrlift.pipeline.plan import request  # noqa: E402
+from orchestrator.compose import compose_plan  # noqa: E402
 
 
 def draw(record, scene: SceneConfig, out: pathlib.Path, frame_index: int) -> None:
@@ -93,15 +93,12 @@ def main(argv=None) -> None:
     ap.add_argument("--no-vtk", action="store_true", help="skip the VTK time series")
     ap.add_argument("--vtk-interval", type=float, default=0.02, help="seconds between VTK files")
     ap.add_argument("--fills", default="fills")
+    ap.add_argument("overrides", nargs="*", help="Hydra overrides of conf/ without a scale (after --)")
     a = ap.parse_args(argv)
-    conf = ROOT / "conf"
-    scd = yaml.safe_load((conf / "scene" / f"{a.scene}.yaml").read_text())
-    scd["buckets_measured"] = a.buckets
-    sc = SceneConfig.from_dict(scd)
-    req = MeasurementRequest(
-        scene=sc, speed=a.speed, run=RunConfig(),
-        material=MaterialConfig.from_dict(yaml.safe_load((conf / "material" / f"{a.material}.yaml").read_text())),
-        psd=PSD.from_dict(yaml.safe_load((conf / "psd" / f"{a.psd}.yaml").read_text())))
+    plan = compose_plan(["~scale", f"scene={a.scene}", f"scene.buckets_measured={a.buckets}",
+                         f"psd={a.psd}", *a.overrides], ROOT)
+    req = request(plan, a.material, a.speed)
+    sc = req.scene
     out = pathlib.Path(a.out_dir)
     out.mkdir(parents=True, exist_ok=True)
     vtk = None if a.no_vtk else str(out / "vtk" / "elevator")

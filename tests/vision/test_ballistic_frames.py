@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from afrlift.vision.ballistic_frames import (G, RADII, BallisticHead, _fly, ballistic_frames,
+from ballistic_frames import (G, RADII, BallisticHead, _fly, ballistic_frames,
                                              random_ballistic_frames)
 
 

@@ -8,7 +8,7 @@ import cv2
 import numpy as np
 import pytest
 
-from afrlift.vision.ballistic_frames import random_ballistic_frames
+from ballistic_frames import random_ballistic_frames
 from afrlift.vision.dataset import (DatasetError, SegmentationDataset, build_dataset, load_arrays,
                                     load_manifest, split_ids)
 from afrlift.vision.frame_style import StyleRanges

@@ -159,6 +159,13 @@ def measure(plan: Plan) -> StoreMeasure:
                         dem=plan.dem, seed=plan.seed)
 
 
+def request(plan: Plan, material: str, speed: float):
+    """The MeasurementRequest of ``material`` at ``speed`` with the plan's PSD and infeed."""
+    ctx = ElevatorContext(material, tuple(plan.psd.mass_fractions()),
+                          plan.infeed.value if plan.infeed.unit == "m/s" else 0.5)
+    return measure(plan).request(ctx, speed)
+
+
 def sweep_grid(plan: Plan, step: float) -> np.ndarray:
     env = plan.env
     n = int(round((env.speed_max - env.speed_min) / step))

@@ -9,7 +9,7 @@ Layout of a dataset folder::
     masks/00000.png   its ground truth (0 / 255)
 
 Frames come from any iterable of ``(WindowFrame, WindowGeometry)`` (run records of the
-outcome store, or the stand-in :mod:`afrlift.vision.ballistic_frames`). Item k is rendered
+outcome store, or the vision tests' stand-in ballistic frames). Item k is rendered
 from ``numpy.random.default_rng([seed, k])``, so a dataset is reproducible item by item.
 The train/test split is a seeded permutation (80/20 by default). Every file, and the manifest
 last, is written to a temporary name and renamed; loading verifies every hash and reports the

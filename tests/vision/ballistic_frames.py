@@ -1,9 +1,10 @@
-"""A STAND-IN source of window frames: analytic free flight of a bucket's discharge.
+"""A STAND-IN source of window frames for the vision tests: analytic free flight of a bucket's
+discharge.
 
-Until the DEM stage fills the outcome store, the vision stage needs frames to render, train and
-benchmark on. This module makes :class:`~afrlift.elevator.frames.WindowFrame` s from a simple,
-documented physical picture; it is not the DEM and nothing downstream should treat its numbers
-as the elevator's. The orchestrator feeds real frames (``RunRecord.frames``) instead.
+The vision tests need frames to render and train on without running the DEM. This module makes
+:class:`~afrlift.elevator.frames.WindowFrame` s from a simple, documented physical picture; it
+is not the DEM and nothing should treat its numbers as the elevator's. The pipeline feeds real
+frames (``RunRecord.frames``).
 
 The picture (scene coordinates: x toward the chute, z up, head pulley centre at the origin,
 buckets going clockwise over the top, up-leg at x < 0, down-leg at x > 0):
