@@ -26,7 +26,7 @@ infeed:
   value: 0.5          # feed velocity [m/s] (article: 0.5)
   unit: m/s
 
-dem:                  # numerics of one measurement (afrlift.elevator.RunConfig)
+dem:                  # numerics of one measurement (afrlift.elevator.DemNumerics)
   threads: 1          # one DEM thread per process: the processes are the parallelism
 
 paths:

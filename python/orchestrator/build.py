@@ -12,7 +12,7 @@ import pathlib
 
 from afrlift.control import ElevatorContext, EnvConfig
 from afrlift.control.a3c import A3CConfig
-from afrlift.elevator import PSD, Infeed, MaterialConfig, RunConfig, SceneConfig
+from afrlift.elevator import PSD, DemNumerics, Infeed, MaterialConfig, SceneConfig
 from afrlift.pipeline import Plan
 from afrlift.pipeline.configs import (ContextsConfig, DatasetConfig, EvaluationConfig, FillConfig,
                                       ModelSize, SweepConfig, VisionConfig, from_mapping)
@@ -78,7 +78,7 @@ def build_plan(c: dict, base_dir: str | pathlib.Path = ".") -> Plan:
                  scene=_make("scene", SceneConfig.from_dict, c["scene"]), materials=materials,
                  psd=_make("psd", PSD.from_dict, c["psd"]),
                  infeed=_make("infeed", Infeed.from_dict, c["infeed"]),
-                 dem=_make("dem", RunConfig.from_dict, c["dem"]), reward=reward, vision=vision,
+                 dem=_make("dem", DemNumerics.from_dict, c["dem"]), reward=reward, vision=vision,
                  a3c=_make("rl.a3c", lambda d: A3CConfig(**d), c["rl"]["a3c"]),
                  env=_make("rl.env", lambda d: EnvConfig(reward=reward, **d), env_d),
                  rl_contexts=_make("rl.contexts", from_mapping, ContextsConfig, c["rl"]["contexts"]),

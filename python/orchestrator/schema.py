@@ -1,7 +1,7 @@
 """Structured-config schemas of the Hydra app, registered in Hydra's ConfigStore.
 
 The library's frozen dataclasses (``SceneConfig``, ``MaterialConfig``, ``PSD``, ``Infeed``,
-``RunConfig``, ``RewardConfig``, ``TrainConfig``, ``A3CConfig``, ``EnvConfig``) are the truth:
+``DemNumerics``, ``RewardConfig``, ``TrainConfig``, ``A3CConfig``, ``EnvConfig``) are the truth:
 their schemas here are *derived* from them (field names, types, defaults), so a field added to
 the library appears in the config without a second copy to keep in sync. OmegaConf checks
 names and types when the YAML is merged onto the schema (an unknown key or ``speed_grid=abc``
@@ -23,7 +23,7 @@ from hydra.core.config_store import ConfigStore
 
 from afrlift.control.a3c import A3CConfig
 from afrlift.control.env import EnvConfig
-from afrlift.elevator import PSD, Infeed, MaterialConfig, RunConfig, SceneConfig
+from afrlift.elevator import PSD, DemNumerics, Infeed, MaterialConfig, SceneConfig
 from afrlift.pipeline.configs import (ContextsConfig, DatasetConfig, EvaluationConfig, FillConfig,
                                       ModelSize, SweepConfig, VisionConfig)
 from afrlift.pipeline.stages import NAMES as STAGES
@@ -93,7 +93,7 @@ SceneSchema = derive_schema(SceneConfig, "SceneSchema")
 MaterialSchema = derive_schema(MaterialConfig, "MaterialSchema")
 PSDSchema = derive_schema(PSD, "PSDSchema")
 InfeedSchema = derive_schema(Infeed, "InfeedSchema")
-DemRunSchema = derive_schema(RunConfig, "DemRunSchema")
+DemSchema = derive_schema(DemNumerics, "DemSchema")
 RewardSchema = derive_schema(RewardConfig, "RewardSchema")
 TrainSchema = derive_schema(TrainConfig, "TrainSchema")
 A3CSchema = derive_schema(A3CConfig, "A3CSchema")
@@ -145,7 +145,7 @@ class Config:
     materials: Dict[str, MaterialSchema] = field(default_factory=dict)
     psd: PSDSchema = field(default_factory=PSDSchema)
     infeed: InfeedSchema = field(default_factory=InfeedSchema)
-    dem: DemRunSchema = field(default_factory=DemRunSchema)
+    dem: DemSchema = field(default_factory=DemSchema)
     vision: VisionSchema = field(default_factory=VisionSchema)
     reward: RewardSchema = field(default_factory=RewardSchema)
     rl: RLSchema = field(default_factory=RLSchema)

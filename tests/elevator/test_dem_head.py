@@ -8,7 +8,7 @@ import pytest
 
 dem = pytest.importorskip("afrlift.dem")
 
-from afrlift.elevator import PSD, MaterialConfig, MeasurementRequest, RunConfig, SceneConfig  # noqa: E402
+from afrlift.elevator import PSD, DemNumerics, MaterialConfig, MeasurementRequest, SceneConfig  # noqa: E402
 from afrlift.elevator import geometry as geo  # noqa: E402
 from afrlift.elevator.measure import run_measurement  # noqa: E402
 from afrlift.elevator.scene import build_scene, domain, time_step  # noqa: E402
@@ -57,7 +57,7 @@ def test_particle_released_from_a_bucket_follows_the_parabola_within_1mm():
 @pytest.fixture(scope="module")
 def small_request():
     sc = SceneConfig(buckets_measured=1)
-    return MeasurementRequest(scene=sc, speed=1.2, run=RunConfig(frames_per_bucket=2))
+    return MeasurementRequest(scene=sc, speed=1.2, dem=DemNumerics(frames_per_bucket=2))
 
 
 def test_record_is_reproducible_and_mass_balances(small_request, tmp_path_factory):

@@ -12,7 +12,7 @@ import pytest
 
 pytest.importorskip("afrlift.dem")
 
-from afrlift.elevator import MeasurementRequest, RunConfig, SceneConfig  # noqa: E402
+from afrlift.elevator import DemNumerics, MeasurementRequest, SceneConfig  # noqa: E402
 from afrlift.elevator.measure import run_measurement  # noqa: E402
 
 
@@ -21,8 +21,8 @@ from afrlift.elevator.measure import run_measurement  # noqa: E402
 def test_full_and_head_mode_outlet_shares_agree(speed, tmp_path):
     head = SceneConfig(buckets_measured=3, elevator_height=1.0)
     full = dataclasses.replace(head, mode="full")
-    run = RunConfig(frames_per_bucket=0)
-    rh = run_measurement(MeasurementRequest(scene=head, speed=speed, run=run), cache_dir=tmp_path)
-    rf = run_measurement(MeasurementRequest(scene=full, speed=speed, run=run), cache_dir=tmp_path)
+    run = DemNumerics(frames_per_bucket=0)
+    rh = run_measurement(MeasurementRequest(scene=head, speed=speed, dem=run), cache_dir=tmp_path)
+    rf = run_measurement(MeasurementRequest(scene=full, speed=speed, dem=run), cache_dir=tmp_path)
     assert rf.inlet_mass.min() > 0.5 * rh.inlet_mass.mean()
     assert abs(rf.outlet_share - rh.outlet_share) <= 0.05, (rf.outlet_share, rh.outlet_share)

@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 
-from afrlift.elevator import Infeed, MeasurementRequest, RunConfig, SceneConfig
+from afrlift.elevator import DemNumerics, Infeed, MeasurementRequest, SceneConfig
 from afrlift.elevator.geometry import BucketProfile
 from afrlift.elevator.theory import lip_release_angle
 
@@ -59,7 +59,7 @@ def test_dem_full_bucket_first_release_moves_earlier_with_speed_as_theory(tmp_pa
         for seed in (0, 1, 2):
             # a feed fast enough that every bucket is brim-full (fill = capacity)
             req = MeasurementRequest(scene=sc, speed=v, infeed=Infeed(5.0, "m/s"), seed=seed,
-                                     run=RunConfig(frames_per_bucket=0))
+                                     dem=DemNumerics(frames_per_bucket=0))
             rec = run_measurement(req, cache_dir=tmp_path)
             a2.append(rec.extra["release_angle_deg"][0])        # 2 % of the bucket has left
             a50.append(rec.extra["half_release_angle_deg"][0])  # half of it has left

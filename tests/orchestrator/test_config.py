@@ -131,6 +131,7 @@ def test_wrong_type_fails_at_composition_naming_key_and_value():
     ("vision.data.height=208", ["vision.data.width/height", "(160, 208)", "square pixels"]),
     ("vision.mask_source=camera", ["vision.mask_source", "camera", "segmenter"]),
     ("vision.unet_widths=[8,0]", ["vision.unet_widths", "[8, 0]", "channel counts"]),
+    ("fill.backend=slurm", ["fill.backend", "slurm", "processes"]),
 ])
 def test_out_of_range_value_fails_before_any_stage_naming_key_value_and_range(override, words, tmp_path):
     with pytest.raises(ConfigError) as exc:
@@ -156,7 +157,7 @@ def test_measure_maps_context_to_request_and_pickles(tmp_path):
     assert req.material.name == "paper" and req.material.density == 80.0
     assert req.psd.fractions == (0.43, 0.05, 0.52) and req.psd.basis == "mass"
     assert req.infeed.value == 0.5 and req.infeed.unit == "m/s" and req.speed == 1.25
-    assert req.scene == plan.scene and req.run == plan.dem
+    assert req.scene == plan.scene and req.dem == plan.dem
     assert not m.cached(ElevatorContext("wood", (0.21, 0.17, 0.62)), 1.0)
 
 

@@ -16,7 +16,7 @@ from afrlift.control.known_problem import TableMeasure
 from afrlift.pipeline import Cache, fill
 from afrlift.pipeline.agent import AgentResult
 from afrlift.pipeline.cache import build_once, link_or_copy
-from afrlift.pipeline.configs import DatasetConfig, FillConfig, SweepConfig
+from afrlift.pipeline.configs import FILL_BACKENDS, DatasetConfig, FillConfig, SweepConfig
 from afrlift.pipeline.dataset import DatasetResult
 from afrlift.pipeline.evaluation import EvaluationResult
 from afrlift.pipeline.plan import request
@@ -104,7 +104,7 @@ def test_fill_stores_what_its_executor_returns_and_asks_only_for_what_is_missing
     assert (res.states, res.cached, res.simulated) == (3, 2, 1) and calls == [1.0, 1.5, 2.0]
     stored = cache.store.get(reqs[0])
     assert stored.outlet_share == pytest.approx(TableMeasure()(ElevatorContext("wood", (0.5, 0.5, 0.0)), 1.5).outlet_share)
-    assert "processes" in fill.EXECUTORS
+    assert set(fill.EXECUTORS) == set(FILL_BACKENDS)
 
 
 def test_build_once_keeps_a_verified_directory_and_renames_a_new_build(tmp_path):
@@ -139,4 +139,6 @@ def test_a_rejected_value_names_owner_key_value_and_range():
         SweepConfig(speeds=(1.0, 9.0))
     with pytest.raises(ValueError):                  # an InvalidValue is a ValueError
         FillConfig(workers=0)
+    with pytest.raises(InvalidValue, match=r"'FillConfig.backend' = 'slurm'.*processes"):
+        FillConfig(backend="slurm")
     assert np.isnan(fill.FillResult(1, 1, 0, 0.0, float("nan")).record_wall_s_mean)

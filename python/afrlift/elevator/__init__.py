@@ -12,11 +12,11 @@ from afrlift.elevator.infeed import Infeed
 from afrlift.elevator.material import MaterialConfig, WallConfig
 from afrlift.elevator.psd import PSD
 from afrlift.elevator.record import RECORD_VERSION, RecordError, RunRecord
-from afrlift.elevator.request import CODE_VERSION, MeasurementRequest, RunConfig
+from afrlift.elevator.request import CODE_VERSION, DemNumerics, MeasurementRequest
 from afrlift.elevator.scene_config import SceneConfig
 from afrlift.elevator.store import OutcomeStore
 from afrlift.elevator.store_measure import StoreMeasure
 
-__all__ = ["CODE_VERSION", "Infeed", "MaterialConfig", "MeasurementRequest", "OutcomeStore",
-           "PSD", "RECORD_VERSION", "RecordError", "RunConfig", "RunRecord", "SceneConfig",
+__all__ = ["CODE_VERSION", "DemNumerics", "Infeed", "MaterialConfig", "MeasurementRequest",
+           "OutcomeStore", "PSD", "RECORD_VERSION", "RecordError", "RunRecord", "SceneConfig",
            "StoreMeasure", "WallConfig", "WindowFrame", "WindowGeometry"]

@@ -75,7 +75,7 @@ def run_measurement(req: MeasurementRequest, cache_dir=None, vtk_prefix=None,
     from afrlift.dem import Simulation
 
     t_wall = _time.perf_counter()
-    sc, mat, psd, run, v = req.scene, req.material, req.psd, req.run, req.speed
+    sc, mat, psd, run, v = req.scene, req.material, req.psd, req.dem, req.speed
     cache_dir = pathlib.Path(cache_dir) if cache_dir is not None else pathlib.Path("fills")
     dt = time_step(mat, psd, run.dt_fraction)
     lo, hi = domain(sc, psd)

@@ -16,7 +16,7 @@ CODE_VERSION = "elevator-2"
 
 
 @dataclass(frozen=True)
-class RunConfig:
+class DemNumerics:
     """Numerical settings of a measurement (part of the key: they change the result)."""
 
     dt_fraction: float = 0.2
@@ -47,7 +47,7 @@ class RunConfig:
     width). Larger: fewer neighbour rebuilds (the moving buckets force them), more pairs."""
 
     def __post_init__(self) -> None:
-        o = "RunConfig"
+        o = "DemNumerics"
         check_range(o, "dt_fraction", self.dt_fraction, 0.005, 0.3)
         check_int(o, "threads", self.threads, 1, 256)
         check_range(o, "probe_interval", self.probe_interval, 1e-4, 0.05)
@@ -61,8 +61,8 @@ class RunConfig:
         check_range(o, "skin_fraction", self.skin_fraction, 0.1, 4.0)
 
     @classmethod
-    def from_dict(cls, d: dict) -> "RunConfig":
-        return from_mapping(cls, dict(d), "RunConfig")
+    def from_dict(cls, d: dict) -> "DemNumerics":
+        return from_mapping(cls, dict(d), "DemNumerics")
 
 
 @dataclass(frozen=True)
@@ -75,7 +75,9 @@ class MeasurementRequest:
     infeed: Infeed = field(default_factory=Infeed)
     speed: float = 1.0
     seed: int = 0
-    run: RunConfig = field(default_factory=RunConfig)
+    dem: DemNumerics = field(default_factory=DemNumerics)
+    """The DEM numerics (config key ``dem``; stored as ``run`` in the request's dict and key,
+    which keeps the keys of existing records)."""
 
     def __post_init__(self) -> None:
         check_range("MeasurementRequest", "speed", self.speed, 0.1, 5.0)
@@ -88,14 +90,14 @@ class MeasurementRequest:
     def to_dict(self) -> dict:
         return {"scene": self.scene.to_dict(), "material": self.material.to_dict(),
                 "psd": self.psd.to_dict(), "infeed": self.infeed.to_dict(),
-                "speed": float(self.speed), "seed": int(self.seed), "run": asdict(self.run)}
+                "speed": float(self.speed), "seed": int(self.seed), "run": asdict(self.dem)}
 
     @classmethod
     def from_dict(cls, d: dict) -> "MeasurementRequest":
         return cls(scene=SceneConfig.from_dict(d["scene"]),
                    material=MaterialConfig.from_dict(d["material"]), psd=PSD.from_dict(d["psd"]),
                    infeed=Infeed.from_dict(d["infeed"]), speed=float(d["speed"]),
-                   seed=int(d["seed"]), run=RunConfig.from_dict(d.get("run", {})))
+                   seed=int(d["seed"]), dem=DemNumerics.from_dict(d.get("run", {})))
 
     def with_speed(self, speed: float) -> "MeasurementRequest":
         import dataclasses

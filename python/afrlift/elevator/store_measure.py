@@ -18,7 +18,7 @@ from afrlift.elevator.infeed import Infeed
 from afrlift.elevator.material import MaterialConfig
 from afrlift.elevator.psd import PSD
 from afrlift.elevator.record import RunRecord
-from afrlift.elevator.request import MeasurementRequest, RunConfig
+from afrlift.elevator.request import DemNumerics, MeasurementRequest
 from afrlift.elevator.scene_config import SceneConfig
 from afrlift.elevator.store import OutcomeStore
 
@@ -38,7 +38,7 @@ class StoreMeasure:
     materials: tuple[tuple[str, MaterialConfig], ...]
     """(name, MaterialConfig) pairs; a context's material picks one by name."""
     radii: tuple[float, ...]
-    dem: RunConfig
+    dem: DemNumerics
     seed: int = 0
 
     def request(self, context: OperatingState, speed: float) -> MeasurementRequest:
@@ -49,7 +49,7 @@ class StoreMeasure:
         return MeasurementRequest(scene=self.scene, material=mats[context.material],
                                   psd=PSD(fractions=tuple(context.psd), radii=self.radii, basis="mass"),
                                   infeed=Infeed(float(context.infeed_rate), "m/s"),
-                                  speed=round(float(speed), 6), seed=self.seed, run=self.dem)
+                                  speed=round(float(speed), 6), seed=self.seed, dem=self.dem)
 
     def __call__(self, context: OperatingState, speed: float) -> RunRecord:
         return OutcomeStore(self.store_root).get_or_run(self.request(context, speed))

@@ -81,7 +81,7 @@ def drag_flight(x0, z0, vx, vz, t_end, radius, density, air_density=1.2, viscosi
     return out
 
 
-def bucket_frame(theta, pulley_radius: float):
+def bucket_pose(theta, pulley_radius: float):
     """Anchor point, tangent and outward normal (each (k, 2)) of a bucket on the head arc whose
     back-plate middle is at angle theta [rad]."""
     th = np.atleast_1d(np.asarray(theta, float))
@@ -127,7 +127,7 @@ def release_curve(profile: BucketProfile, speed: float, pulley_radius: float, fi
     area = a.size * w
     b, c, lip, top = profile.corners
     mouth = np.linspace(lip, top, 41)
-    anc, tan, nrm = bucket_frame(theta, pulley_radius)
+    anc, tan, nrm = bucket_pose(theta, pulley_radius)
     x = anc[:, :1] + a[None] * tan[:, :1] + n[None] * nrm[:, :1]
     z = anc[:, 1:] + a[None] * tan[:, 1:] + n[None] * nrm[:, 1:]
     mx = anc[:, :1] + mouth[None, :, 0] * tan[:, :1] + mouth[None, :, 1] * nrm[:, :1]
@@ -171,7 +171,7 @@ def lip_release_angle(profile: BucketProfile, speed: float, pulley_radius: float
     e = np.array([-u[1], u[0]])
     if np.dot(e, profile.corners.mean(axis=0) - c) > 0:
         e = -e
-    anc, tan, nrm = bucket_frame(theta, pulley_radius)
+    anc, tan, nrm = bucket_pose(theta, pulley_radius)
     lx = anc[:, 0] + lip[0] * tan[:, 0] + lip[1] * nrm[:, 0]
     lz = anc[:, 1] + lip[0] * tan[:, 1] + lip[1] * nrm[:, 1]
     fx, fz = omega ** 2 * lx, omega ** 2 * lz - g

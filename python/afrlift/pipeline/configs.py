@@ -159,12 +159,18 @@ class VisionConfig:
                         f"multiples of the UNET's stride {stride} (patch size x 2**depth)")
 
 
+FILL_BACKENDS = ("processes",)
+"""Executors of the fill (``afrlift.pipeline.fill.EXECUTORS`` has one per name)."""
+
+
 @dataclass(frozen=True)
 class FillConfig:
     """Outcome-store fill before training: every (context, speed) a later stage will need."""
 
     workers: int = 2
     """Processes simulating at once (one DEM thread each)."""
+    backend: str = "processes"
+    """Where the records are simulated: 'processes' (a local process pool of ``workers``)."""
     train_grid: bool = True
     """Fill every speed of the env grid for each discrete training context."""
     eval_sweeps: bool = True
@@ -177,6 +183,7 @@ class FillConfig:
     def __post_init__(self) -> None:
         o = "FillConfig"
         require(is_int(self.workers, 1, 1024), o, "workers", self.workers, "integer in [1, 1024]")
+        require(self.backend in FILL_BACKENDS, o, "backend", self.backend, f"one of {list(FILL_BACKENDS)}")
         require(is_int(self.sampled_contexts, 0, 10**5), o, "sampled_contexts", self.sampled_contexts,
                 "integer in [0, 100000]")
 

@@ -1,11 +1,11 @@
 """Stage ``fill``: simulate every record a later stage needs that the outcome store lacks.
 
-``run(requests, config, cache, execute=...)`` takes the list of measurement requests and an
+``run(inputs, config, cache, execute=None)`` takes the list of measurement requests and an
 *executor*, a function ``(requests, store_root, workers, progress) -> iterable of (request,
 record)`` that measures them; records the store does not hold yet are written by this stage
-(the driver), so an executor may run them anywhere. :data:`EXECUTORS` names the available ones
-(``processes``: a local process pool, one DEM thread each, workers writing the store under its
-per-key locks).
+(the driver), so an executor may run them anywhere. :data:`EXECUTORS` names the available ones,
+``fill.backend`` picks one (``processes``: a local process pool, one DEM thread each, workers
+writing the store under its per-key locks); ``execute`` given here wins.
 """
 from __future__ import annotations
 
@@ -76,11 +76,11 @@ def execute_in_processes(requests: Sequence[MeasurementRequest], store_root: str
 
 
 EXECUTORS: dict[str, Executor] = {"processes": execute_in_processes}
-"""Executors by name."""
+"""Executors by ``fill.backend`` name (afrlift.pipeline.configs.FILL_BACKENDS)."""
 
 
-def run(inputs: FillInputs, config: FillConfig, cache: Cache,
-        execute: Executor = execute_in_processes) -> FillResult:
+def run(inputs: FillInputs, config: FillConfig, cache: Cache, execute: Executor | None = None) -> FillResult:
+    execute = execute if execute is not None else EXECUTORS[config.backend]
     store = cache.store
     unique: dict[str, MeasurementRequest] = {}
     for r in inputs.requests:

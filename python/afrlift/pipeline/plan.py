@@ -17,7 +17,7 @@ import numpy as np
 from afrlift.control import DirichletContexts, DiscreteContexts, ElevatorContext, EnvConfig
 from afrlift.control.a3c import A3CConfig
 from afrlift.control.evaluate import Scenario, random_scenarios, table4_scenarios
-from afrlift.elevator import PSD, Infeed, MaterialConfig, RunConfig, SceneConfig, StoreMeasure
+from afrlift.elevator import PSD, DemNumerics, Infeed, MaterialConfig, SceneConfig, StoreMeasure
 from afrlift.pipeline.configs import (ContextsConfig, EvaluationConfig, FillConfig, SweepConfig,
                                       VisionConfig)
 from afrlift.reward import RewardConfig
@@ -42,7 +42,7 @@ class Plan:
     materials: dict[str, MaterialConfig]
     psd: PSD
     infeed: Infeed
-    dem: RunConfig
+    dem: DemNumerics
     reward: RewardConfig
     vision: VisionConfig
     a3c: A3CConfig
