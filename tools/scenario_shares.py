@@ -25,12 +25,8 @@ sys.path.insert(0, str(ROOT / "python"))
 
 
 def make_plan(experiment: str, overrides: list[str]):
-    from hydra import compose, initialize_config_dir
-    from omegaconf import OmegaConf
-    from orchestrator.build import build_plan
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base=None):
-        cfg = compose(config_name="config", overrides=[f"+experiment={experiment}", *overrides])
-    return build_plan(OmegaConf.to_container(cfg, resolve=True), ROOT)
+    from orchestrator.compose import compose_plan
+    return compose_plan([f"+experiment={experiment}", *overrides], ROOT)
 
 
 def share(job: tuple) -> tuple[float, bool]:

@@ -26,7 +26,6 @@ from afrlift.control.env import EnvConfig
 from afrlift.elevator import PSD, DemNumerics, Infeed, MaterialConfig, SceneConfig
 from afrlift.pipeline.configs import (ContextsConfig, DatasetConfig, EvaluationConfig, FillConfig,
                                       ModelSize, SweepConfig, VisionConfig)
-from afrlift.pipeline.stages import NAMES as STAGES
 from afrlift.reward import RewardConfig
 from afrlift.vision import TrainConfig
 

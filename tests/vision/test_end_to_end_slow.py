@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from afrlift.vision import Segmenter
-from afrlift.vision.ballistic_frames import random_ballistic_frames
+from ballistic_frames import random_ballistic_frames
 from afrlift.vision.dataset import SegmentationDataset, build_dataset, load_arrays
 from afrlift.vision.metrics import segmentation_scores
 from afrlift.vision.train import train

@@ -51,3 +51,12 @@ def test_shared_top_level_modules_import_no_stage():
 def test_every_package_is_a_known_stage():
     packages = {p.name for p in PKG.iterdir() if (p / "__init__.py").exists()}
     assert packages == set(ORDER)
+
+
+def test_the_pipeline_runs_without_hydra_or_the_orchestrator():
+    import subprocess
+    import sys
+    code = ("import sys, afrlift.pipeline.stages, afrlift.pipeline.publish, afrlift.pipeline.report;"
+            "bad = [m for m in ('hydra', 'omegaconf', 'orchestrator') if m in sys.modules];"
+            "assert not bad, bad")
+    subprocess.run([sys.executable, "-c", code], check=True)
