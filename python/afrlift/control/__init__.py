@@ -8,7 +8,7 @@ from gymnasium.envs.registration import register, registry
 from afrlift.control.context import (MATERIALS, PSD_RADII, DirichletContexts, DiscreteContexts,
                                      ElevatorContext)
 from afrlift.control.env import BucketElevatorEnv, EnvConfig, EnvFactory
-from afrlift.control.outcome import StateEvaluator, StepOutcome
+from afrlift.control.state_evaluator import StateEvaluator, StepOutcome
 
 ENV_ID = "afrlift/BucketElevator-v0"
 

@@ -14,7 +14,7 @@
   the grid with a golden-section search on grid indices, assuming one peak, and stops at the
   first success when ``stop_at_success``.
 
-Both go through a :class:`~afrlift.control.outcome.StateEvaluator` and report how many distinct
+Both go through a :class:`~afrlift.control.state_evaluator.StateEvaluator` and report how many distinct
 states (simulations, if not cached) they needed.
 """
 from __future__ import annotations
@@ -26,7 +26,7 @@ from typing import Sequence
 import numpy as np
 
 from afrlift.control.context import ElevatorContext
-from afrlift.control.outcome import StateEvaluator, StepOutcome
+from afrlift.control.state_evaluator import StateEvaluator, StepOutcome
 
 INV_PHI = (math.sqrt(5.0) - 1.0) / 2.0
 

@@ -63,7 +63,7 @@ import numpy as np
 from gymnasium import spaces
 
 from afrlift.control.context import MATERIALS, ContextSampler, ElevatorContext
-from afrlift.control.outcome import MasksFn, MeasureFn, StateEvaluator, StepOutcome
+from afrlift.control.state_evaluator import MasksFn, MeasureFn, StateEvaluator, StepOutcome
 from afrlift.reward.config import RewardConfig
 
 

@@ -1,4 +1,4 @@
-"""One state's outcome: measure a speed (outcome store), get the masks, score Eq. (1).
+"""A state evaluated: measure a speed (outcome store), get the masks, score Eq. (1).
 
 :class:`StateEvaluator` is the single place where a (context, speed) becomes a reward. The
 environment, the baselines and the evaluation all go through it, so they score states the same
