@@ -8,7 +8,6 @@ is built under a temporary name and renamed.
 from __future__ import annotations
 
 import logging
-import pathlib
 import time
 from dataclasses import dataclass
 
@@ -117,7 +116,3 @@ def inputs_for(plan: Plan, done: dict) -> tuple[DatasetInputs, DatasetConfig]:
     return (DatasetInputs(recs, render_spec(plan),
                           render_spec(plan, "shifted", shifted_bank=True, seed_offset=1000),
                           plan.progress), plan.vision.data)
-
-
-def root_of(result: DatasetResult) -> pathlib.Path:
-    return pathlib.Path(result.root)

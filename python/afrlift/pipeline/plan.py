@@ -147,9 +147,6 @@ class Plan:
     def train(self) -> TrainConfig:
         return self.vision.train
 
-    def training_psds(self) -> list[tuple[float, ...]]:
-        return [c.psd for c in self.training_contexts]
-
 
 # ---- the states the stages need -------------------------------------------------------------
 def measure(plan: Plan) -> StoreMeasure:
