@@ -25,12 +25,8 @@ sys.path.insert(0, str(ROOT / "python"))
 
 
 def make_plan(experiment: str, overrides: list[str]):
-    from hydra import compose, initialize_config_dir
-    from omegaconf import OmegaConf
-    from orchestrator.build import build_plan
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base=None):
-        cfg = compose(config_name="config", overrides=[f"+experiment={experiment}", *overrides])
-    return build_plan(OmegaConf.to_container(cfg, resolve=True), ROOT)
+    from orchestrator.compose import compose_plan
+    return compose_plan([f"+experiment={experiment}", *overrides], ROOT)
 
 
 def share(job: tuple) -> tuple[float, bool]:
@@ -52,8 +48,8 @@ def main() -> None:
     unknown = [n for n in args.scenarios if n not in by_name]
     if unknown:
         raise SystemExit(f"--scenarios {unknown} not in experiment {args.experiment!r}; allowed: {sorted(by_name)}")
-    from orchestrator.adapters import StoreMeasure
-    measure = StoreMeasure.from_plan(plan)
+    from afrlift.pipeline.plan import measure as store_measure
+    measure = store_measure(plan)
     jobs = [(measure, by_name[n].context, v) for n in args.scenarios for v in args.speeds]
     t0 = time.perf_counter()
     with ProcessPoolExecutor(max(1, args.workers)) as ex:

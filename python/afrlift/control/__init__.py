@@ -12,7 +12,7 @@ from afrlift.control.context import (MATERIALS, PSD_RADII, DirichletContexts, Di
                                      ElevatorContext)
 from afrlift.control.env import BucketElevatorEnv, EnvConfig, EnvFactory
 from afrlift.control.factory import BucketElevatorConfig, make_env
-from afrlift.control.outcome import StateEvaluator, StepOutcome
+from afrlift.control.state_evaluator import StateEvaluator, StepOutcome
 
 ENV_ID = "afrlift/BucketElevator-v0"
 
