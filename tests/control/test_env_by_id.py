@@ -14,7 +14,7 @@ from gymnasium.utils.env_checker import check_env
 from afrlift.control import ENV_ID, BucketElevatorConfig, BucketElevatorEnv, EnvConfig, make_env
 from afrlift.control.factory import MATERIAL_PRESETS, TABLE4_PSD
 from afrlift.elevator import PSD, Infeed, MaterialConfig, MeasurementRequest, OutcomeStore
-from afrlift.elevator import RunConfig, SceneConfig
+from afrlift.elevator import DemNumerics, SceneConfig
 from afrlift.reward import RewardConfig
 
 CONF = pathlib.Path(__file__).resolve().parents[2] / "conf"
@@ -63,7 +63,7 @@ def test_make_by_id_with_no_arguments_is_the_apps_laptop_wood_case(monkeypatch, 
                              psd=PSD(**{k: tuple(v) if isinstance(v, list) else v
                                         for k, v in _yaml(CONF / "psd" / "wood_case.yaml").items()}),
                              infeed=Infeed(0.5, "m/s"), speed=1.25, seed=0,
-                             run=RunConfig(threads=1))
+                             dem=DemNumerics(threads=1))
     ours = base.evaluator.measure.request(base.context, 1.25)
     assert ours.key() == app.key()
     assert base.evaluator.measure.store_root == str(tmp_path / "outcomes")
@@ -76,7 +76,7 @@ def test_keywords_choose_material_psd_infeed_and_mask_source(tmp_path):
     (context,) = base.contexts.contexts
     assert context.material == "paper" and context.psd == (0.5, 0.25, 0.25)
     assert context.infeed_rate == 0.25
-    assert base.evaluator.measure.material == MATERIAL_PRESETS["paper"]
+    assert dict(base.evaluator.measure.materials)["paper"] == MATERIAL_PRESETS["paper"]
     assert base.evaluator.masks.source == "truth"
     with pytest.raises(ValueError, match="mask_source = 'segmenter' needs segmenter"):
         gym.make(ENV_ID, mask_source="segmenter", cache_dir=tmp_path)

@@ -5,7 +5,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from afrlift.elevator import PSD, MeasurementRequest, RunConfig, SceneConfig
+from afrlift.elevator import PSD, MeasurementRequest, DemNumerics, SceneConfig
 from afrlift.elevator.measure import run_measurement
 
 
@@ -13,7 +13,7 @@ def test_measurement_writes_a_series_with_its_times_and_the_same_record(tmp_path
     vtk = pytest.importorskip("vtk")
     req = MeasurementRequest(scene=SceneConfig(buckets_measured=1), speed=1.5,
                              psd=PSD(fractions=(0.55, 0.4, 0.05)),
-                             run=RunConfig(frames_per_bucket=2))
+                             dem=DemNumerics(frames_per_bucket=2))
     fills = tmp_path / "fills"
     plain = run_measurement(req, cache_dir=fills)
     rec = run_measurement(req, cache_dir=fills, vtk_prefix=str(tmp_path / "vtk" / "head"),

@@ -29,8 +29,8 @@ import numpy as np
 
 from afrlift.control.context import PSD_RADII, DiscreteContexts, ElevatorContext
 from afrlift.control.env import BucketElevatorEnv, EnvConfig
-from afrlift.elevator import (PSD, Infeed, MaterialConfig, MeasurementRequest, OutcomeStore,
-                              RunConfig, RunRecord, SceneConfig)
+from afrlift.elevator import DemNumerics, MaterialConfig, SceneConfig, StoreMeasure
+from afrlift.vision.record_frames import RecordMasks, RenderSpec
 
 MATERIAL_PRESETS: dict[str, MaterialConfig] = {
     "wood": MaterialConfig(),
@@ -77,7 +77,7 @@ class BucketElevatorConfig:
     """Contact parameters (None: the preset of ``material``)."""
     scene: SceneConfig = field(default_factory=lambda: SceneConfig(buckets_measured=1))
     """Elevator geometry (default: the laptop slice, one bucket measured per state)."""
-    dem: RunConfig = field(default_factory=RunConfig)
+    dem: DemNumerics = field(default_factory=DemNumerics)
     """Numerics of one measurement."""
     seed: int = 0
     """Seed of the measurements (part of every record's key)."""
@@ -118,7 +118,7 @@ class BucketElevatorConfig:
         if not isinstance(self.sprites_per_material, int) or self.sprites_per_material < 1:
             raise ValueError(f"BucketElevatorConfig.sprites_per_material = "
                              f"{self.sprites_per_material!r} must be an integer >= 1")
-        for name, cls in (("scene", SceneConfig), ("dem", RunConfig), ("env", EnvConfig)):
+        for name, cls in (("scene", SceneConfig), ("dem", DemNumerics), ("env", EnvConfig)):
             if not isinstance(getattr(self, name), cls):
                 raise ValueError(f"BucketElevatorConfig.{name} must be a {cls.__name__}, got "
                                  f"{getattr(self, name)!r}")
@@ -137,73 +137,6 @@ class BucketElevatorConfig:
         return self.cache_dir or default_cache_dir()
 
 
-@dataclass(frozen=True)
-class _StoreMeasure:
-    """``measure(context, speed) -> RunRecord`` through the outcome store at ``store_root``
-    (the request the Hydra app builds for the same state, so both share records)."""
-
-    store_root: str
-    scene: SceneConfig
-    material: MaterialConfig
-    dem: RunConfig
-    seed: int = 0
-
-    def request(self, context: ElevatorContext, speed: float) -> MeasurementRequest:
-        return MeasurementRequest(scene=self.scene, material=self.material,
-                                  psd=PSD(fractions=tuple(context.psd), radii=PSD_RADII,
-                                          basis="mass"),
-                                  infeed=Infeed(float(context.infeed_rate), "m/s"),
-                                  speed=round(float(speed), 6), seed=self.seed, run=self.dem)
-
-    def __call__(self, context: ElevatorContext, speed: float) -> RunRecord:
-        return OutcomeStore(self.store_root).get_or_run(self.request(context, speed))
-
-
-@dataclass
-class _RecordMasks:
-    """``masks(record) -> [(H, W) bool]``: the record's window frames drawn by the compositor
-    (Algorithm 2, procedural sprites, training style, seeded by the record's key as the app's
-    renderer does), then the ground truth or the segmenter's prediction. Sprites, compositor and
-    network are built on first use in each process and never pickled."""
-
-    source: str
-    height: int
-    width: int
-    sprites_per_material: int
-    sprite_cache: str
-    checkpoint: str = ""
-    seed: int = 0
-    _bank: object = field(default=None, repr=False, compare=False)
-    _comps: dict = field(default_factory=dict, repr=False, compare=False)
-    _segmenter: object = field(default=None, repr=False, compare=False)
-
-    def __getstate__(self):
-        return {**self.__dict__, "_bank": None, "_comps": {}, "_segmenter": None}
-
-    def __call__(self, record: RunRecord) -> list[np.ndarray]:
-        from afrlift.vision import Compositor, StyleRanges, WindowCamera, procedural_sprite_bank
-        if self._bank is None:
-            self._bank = procedural_sprite_bank(self.sprites_per_material, seed=self.seed,
-                                                cache_dir=self.sprite_cache)
-        comp = self._comps.get(record.window)
-        if comp is None:
-            comp = self._comps[record.window] = Compositor(
-                WindowCamera(record.window, self.width, self.height), self._bank)
-        style = StyleRanges.training()
-        images, truth = [], []
-        for k, frame in enumerate(record.frames):
-            rng = np.random.default_rng([self.seed, int(str(record.key or "0")[:12] or "0", 16), k])
-            img, m = comp.render(frame, style.sample(rng), rng)
-            images.append(img)
-            truth.append(np.asarray(m, bool))
-        if self.source == "truth" or not images:
-            return truth
-        if self._segmenter is None:
-            from afrlift.vision import Segmenter
-            self._segmenter = Segmenter.from_checkpoint(self.checkpoint, num_threads=1)
-        return [np.asarray(m, bool) for m in self._segmenter.predict(np.stack(images))]
-
-
 def make_env(config: BucketElevatorConfig | None = None) -> BucketElevatorEnv:
     """The environment of ``config`` (default: :class:`BucketElevatorConfig()`)."""
     c = config if config is not None else BucketElevatorConfig()
@@ -213,12 +146,15 @@ def make_env(config: BucketElevatorConfig | None = None) -> BucketElevatorEnv:
     material = c.material_config or MATERIAL_PRESETS[c.material]
     if material.name != c.material:
         material = replace(material, name=c.material)
-    measure = _StoreMeasure(store_root=c.store_dir or os.path.join(root, "outcomes"),
-                            scene=c.scene, material=material, dem=c.dem, seed=c.seed)
-    masks = _RecordMasks(source=c.mask_source, height=c.image_size[0], width=c.image_size[1],
-                         sprites_per_material=c.sprites_per_material,
-                         sprite_cache=os.path.join(root, "vision", "sprites"),
-                         checkpoint=c.segmenter or "")
+    measure = StoreMeasure(store_root=c.store_dir or os.path.join(root, "outcomes"),
+                           scene=c.scene, materials=((c.material, material),), radii=PSD_RADII,
+                           dem=c.dem, seed=c.seed)
+    render = RenderSpec(width=c.image_size[1], height=c.image_size[0],
+                        sprites_per_material=c.sprites_per_material, sprite_seed=c.seed,
+                        sprite_cache=os.path.join(root, "vision", "sprites"), seed=c.seed)
+    masks = RecordMasks(source=c.mask_source, render=render,
+                        cache_dir=os.path.join(root, "masks"),
+                        checkpoint=c.segmenter or "")
     return BucketElevatorEnv(measure, masks, DiscreteContexts((c.context,)), c.env)
 
 

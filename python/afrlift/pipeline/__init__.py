@@ -9,7 +9,17 @@ helpers, :mod:`afrlift.pipeline.figures` and :mod:`afrlift.pipeline.report` ever
 the HTML report. This package imports every stage before it and none imports it; it never
 imports Hydra.
 """
-from afrlift.pipeline.cache import Cache
-from afrlift.pipeline.plan import Plan
+
+
+def __getattr__(name: str):
+    # Imported on first use, so that the configs (and the app's --help) load without torch.
+    if name == "Cache":
+        from afrlift.pipeline.cache import Cache
+        return Cache
+    if name == "Plan":
+        from afrlift.pipeline.plan import Plan
+        return Plan
+    raise AttributeError(f"module 'afrlift.pipeline' has no attribute {name!r}")
+
 
 __all__ = ["Cache", "Plan"]

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 from afrlift.validation import is_int, is_real, require
 from afrlift.vision import TrainConfig
-from afrlift.vision.models import UNet
+from afrlift.vision.choices import unet_stride
 
 
 @dataclass(frozen=True)
@@ -148,7 +148,7 @@ class VisionConfig:
                 "'segmenter' or 'truth'")
         require(is_int(self.samples, 1, 1000), o, "samples", self.samples, "integer in [1, 1000]")
         if self.train.model == "unet":        # a patch stem or a deeper net needs more than 16
-            stride = UNet.stride_for(**self.train.model_kwargs)
+            stride = unet_stride(**self.train.model_kwargs)
             for k in ("width", "height"):
                 v = getattr(self.data, k)
                 require(v % stride == 0, o, f"data.{k}", v,

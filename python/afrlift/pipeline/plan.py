@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from afrlift.control import DirichletContexts, DiscreteContexts, ElevatorContext, EnvConfig
-from afrlift.control.a3c import A3CConfig
+from afrlift.control.a3c_config import A3CConfig
 from afrlift.control.evaluate import Scenario, random_scenarios, table4_scenarios
 from afrlift.elevator import PSD, DemNumerics, Infeed, MaterialConfig, SceneConfig, StoreMeasure
 from afrlift.pipeline.configs import (ContextsConfig, EvaluationConfig, FillConfig, SweepConfig,

@@ -9,3 +9,10 @@ MODEL_NAMES = ("unet", "transunet")
 
 MEDIAN_KSIZES = (0, 1, 3, 5, 7)
 """Median-filter apertures [px] of the Table 1 preprocessing (0 or 1: none)."""
+
+
+def unet_stride(width: int = 64, depth: int = 4, widths=None, patch_size: int = 1, **_) -> int:
+    """The stride of a UNet built with these keyword arguments (the others are ignored):
+    patch_size * 2**depth, the depth being ``len(widths)`` where widths are given. Image and
+    crop sizes must be multiples of it."""
+    return patch_size * 2 ** (len(widths) if widths is not None else depth)

@@ -28,6 +28,7 @@ import torch
 from torch import nn
 
 from afrlift.vision._checks import check_range
+from afrlift.vision.choices import unet_stride
 
 
 class DoubleConv(nn.Sequential):
@@ -93,7 +94,7 @@ class UNet(nn.Module):
     def stride_for(width: int = 64, depth: int = 4, widths=None, patch_size: int = 1, **_) -> int:
         """The stride of a UNet built with these keyword arguments (the others are ignored):
         patch_size * 2**depth, the depth being ``len(widths)`` where widths are given."""
-        return patch_size * 2 ** (len(widths) if widths is not None else depth)
+        return unet_stride(width=width, depth=depth, widths=widths, patch_size=patch_size)
 
     @property
     def stride(self) -> int:
