@@ -18,10 +18,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from afrlift._atomic import atomic_path
+from afrlift._cache_files import read_or_missing
 from afrlift.control.context import ElevatorContext
 from afrlift.elevator import PSD, Infeed, MeasurementRequest, OutcomeStore, RunRecord
 from afrlift.vision._files import sha256_file
+from afrlift.vision.mask_files import read_masks, write_masks
 
 
 def content_key(obj, n: int = 16) -> str:
@@ -177,19 +178,12 @@ class RecordMasks:
 
     def __call__(self, record: RunRecord) -> list[np.ndarray]:
         p = self._path(record)
-        if record.key and p.exists():
-            try:
-                with np.load(p, allow_pickle=False) as z:
-                    n, h, w = (int(v) for v in z["shape"])
-                    bits = np.unpackbits(z["bits"])[: n * h * w]
-                return list(bits.reshape(n, h, w).astype(bool))
-            except (OSError, ValueError, KeyError):
-                pass
+        cached = read_or_missing(p, read_masks, "mask cache") if record.key else None
+        if cached is not None:
+            return cached
         images, truth = self.images_and_truth(record)
         masks = truth if self.source == "truth" else self.predict(images)
         if record.key:
             arr = np.stack(masks) if masks else np.zeros((0, self.render.height, self.render.width), bool)
-            p.parent.mkdir(parents=True, exist_ok=True)
-            with atomic_path(p) as tmp, open(tmp, "wb") as fh:
-                np.savez_compressed(fh, shape=np.array(arr.shape), bits=np.packbits(arr.ravel()))
+            write_masks(p, arr)
         return [np.asarray(m, bool) for m in masks]

@@ -26,6 +26,9 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 import numpy as np
 
 from afrlift._atomic import write_text_atomic
+from afrlift._cache_files import build_dir_once, read_json, read_or_missing
+from afrlift._locks import file_lock
+from afrlift._parent_watch import watch_parent
 from afrlift.control.context import ElevatorContext
 from afrlift.vision._files import sha256_file
 from orchestrator.adapters import RecordMasks, RenderSpec, StoreMeasure, content_key
@@ -178,7 +181,8 @@ def stage_fill(rc: RunContext) -> dict:
             for ctx, v in _tqdm(missing, p, desc="fill outcome store", unit="record"):
                 walls.append(_measure_one(rc.measure, ctx, v)[1])
         else:
-            with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
+            with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"),
+                                     initializer=watch_parent) as pool:
                 futs = [pool.submit(_measure_one, rc.measure, ctx, v) for ctx, v in missing]
                 for f in _tqdm(as_completed(futs), p, total=len(futs), desc="fill outcome store",
                                unit="record"):
@@ -200,22 +204,8 @@ def _cycle(frames: list, n: int, seed: int) -> list:
 
 def _build_once(root: pathlib.Path, build) -> pathlib.Path:
     """A verified dataset at ``root``, else built under a temporary name and renamed."""
-    from afrlift.vision.dataset import DatasetError, load_manifest
-    try:
-        load_manifest(root)
-        return root
-    except DatasetError:
-        if root.exists():
-            shutil.rmtree(root)
-    tmp = root.with_name(f"{root.name}.tmp{os.getpid()}")
-    if tmp.exists():
-        shutil.rmtree(tmp)
-    build(tmp)
-    try:
-        os.rename(tmp, root)
-    except OSError:                      # another process finished first: keep theirs
-        shutil.rmtree(tmp, ignore_errors=True)
-    return root
+    from afrlift.vision.dataset import load_manifest
+    return build_dir_once(root, build, load_manifest, "dataset")
 
 
 def stage_dataset(rc: RunContext) -> dict:
@@ -276,26 +266,27 @@ def stage_segmenter(rc: RunContext) -> dict:
     key = content_key({"train": {k: v for k, v in cfg.to_dict().items() if k not in RESUMABLE_TRAIN_KEYS},
                        "data": ds["key"], "v": 1})
     out = p.cache_dir / "vision" / "segmenter" / key
-    final = out / "final.json"
+    final, best = out / "final.json", out / "best.pt"
     t0 = time.perf_counter()
-    cached = final.exists()
-    if not cached:
-        k = cfg.median_ksize
-        res = train(cfg, SegmentationDataset(root / "train", "train", median_ksize=k),
-                    SegmentationDataset(root / "test", "test", median_ksize=k), out,
-                    extra_sets={"shifted": SegmentationDataset(root / "shifted", "test", median_ksize=k)},
-                    resume=True)
-        seg = Segmenter.from_checkpoint(res.best_checkpoint, num_threads=cfg.num_threads)
-        table3 = {}
-        for name in ("test", "shifted"):
-            x, y = load_arrays(load_manifest(root / name), "test")
-            table3[name] = segmentation_scores(seg.predict(x), y).to_dict()
-        _json(final, {"table3": table3, "best_dice": res.best_dice, "best_epoch": res.best_epoch,
-                      "epochs_run": res.epochs_run, "stopped_because": res.stopped_because,
-                      "train_seconds": res.train_seconds, "n_parameters": res.n_parameters,
-                      "amp": res.amp, "model": cfg.model, "train_config": cfg.to_dict()})
-    info = json.loads(final.read_text())
-    best = out / "best.pt"
+    with file_lock(out.with_name(f"{key}.lock")):  # one multirun job trains, the others wait
+        info = _segmenter_marker(final, best)
+        cached = info is not None
+        if not cached:
+            k = cfg.median_ksize
+            res = train(cfg, SegmentationDataset(root / "train", "train", median_ksize=k),
+                        SegmentationDataset(root / "test", "test", median_ksize=k), out,
+                        extra_sets={"shifted": SegmentationDataset(root / "shifted", "test", median_ksize=k)},
+                        resume=True)
+            seg = Segmenter.from_checkpoint(res.best_checkpoint, num_threads=cfg.num_threads)
+            table3 = {}
+            for name in ("test", "shifted"):
+                x, y = load_arrays(load_manifest(root / name), "test")
+                table3[name] = segmentation_scores(seg.predict(x), y).to_dict()
+            _json(final, {"table3": table3, "best_dice": res.best_dice, "best_epoch": res.best_epoch,
+                          "epochs_run": res.epochs_run, "stopped_because": res.stopped_because,
+                          "train_seconds": res.train_seconds, "n_parameters": res.n_parameters,
+                          "amp": res.amp, "model": cfg.model, "train_config": cfg.to_dict()})
+            info = read_json(final)
     info.update(key=key, dir=str(out), checkpoint=str(best), checkpoint_sha256=sha256_file(best),
                 cached=cached, wall_s=time.perf_counter() - t0)
     fig_a, fig_b = ("fig14_unet_loss.png", "fig15_unet_dice.png") if cfg.model == "unet" else \
@@ -314,6 +305,15 @@ def stage_segmenter(rc: RunContext) -> dict:
     log.info("segmenter %s: %s, test dice %.4f, shifted dice %.4f (%s, %.1f s)", key, cfg.model,
              info["table3"]["test"]["dice"], info["table3"]["shifted"]["dice"],
              "cached" if cached else "trained", info["wall_s"])
+    return info
+
+
+def _segmenter_marker(final: pathlib.Path, best: pathlib.Path) -> dict | None:
+    """final.json of a finished training whose best.pt is readable, else None (retrained)."""
+    from afrlift.vision.checkpoint import load_checkpoint
+    info = read_or_missing(final, read_json, "segmenter marker")
+    if info is not None and read_or_missing(best, load_checkpoint, "segmenter checkpoint") is None:
+        return None
     return info
 
 
@@ -376,7 +376,7 @@ def precompute_masks(rc: RunContext, masks: RecordMasks) -> int:
 def stage_a3c(rc: RunContext) -> dict:
     """A3C on the environment served by the outcome store and the masks (Table 2), cached by
     everything that changes what the agent experiences; resumes from its checkpoint."""
-    from afrlift.control.a3c import A3CTrainer
+    from afrlift.control.a3c import A3CTrainer, load_model
     p = rc.plan
     masks = rc.masks()
     t0 = time.perf_counter()
@@ -392,12 +392,15 @@ def stage_a3c(rc: RunContext) -> dict:
     run_dir = p.cache_dir / "a3c" / key
     summary_path = run_dir / "summary.json"
     budget = [p.a3c.episodes_per_process] * p.a3c.processes
-    cached = summary_path.exists() and json.loads(summary_path.read_text()).get("episodes_done") == budget
+    summary = read_or_missing(summary_path, read_json, "A3C summary")
+    model_ok = read_or_missing(run_dir / "model.pt", lambda q: load_model(
+        q, hidden=p.a3c.hidden, n_actions=len(p.env.actions)), "A3C model") is not None
+    cached = summary is not None and summary.get("episodes_done") == budget and model_ok
     if not cached:
         cfg = dataclasses.replace(p.a3c, run_name=p.a3c.run_name or f"{p.experiment}-{key}")
         log.info("a3c %s: %d processes x %d episodes", key, cfg.processes, cfg.episodes_per_process)
         A3CTrainer(cfg, factory, run_dir, n_actions=len(p.env.actions)).train(resume=True)
-    summary = json.loads(summary_path.read_text())
+    summary = read_json(summary_path)
     a3c_out = rc.out / "a3c"
     a3c_out.mkdir(exist_ok=True)
     for name in ("steps.csv", "episodes.csv", "summary.json", "config.json", "events.jsonl", "model.pt"):

@@ -7,6 +7,14 @@ workers' log queue into ``steps.csv``/``episodes.csv``, writes atomic checkpoint
 worker that died (reported in ``events.jsonl`` and the summary; at most ``max_restarts`` times
 per rank).
 
+A checkpoint is taken with every worker between two episodes (each waits at its next episode
+boundary until it is written) and every row the workers sent drained and flushed, so the
+checkpoint and the logs agree: it stores the logs' lengths, and a resume cuts off the rows written
+after it (the episodes they belong to are run again), so every episode appears once in
+``episodes.csv`` and the optimizer has taken exactly the updates of the episodes logged. A run
+directory is trained by one process at a time (a lock file), and the workers end with the parent
+(:mod:`afrlift._parent_watch`), a ``kill -9`` of it included.
+
 Each worker (rank k, seed ``seed + k``; a replacement adds ``processes * restart``) sets
 ``torch.set_num_threads(1)`` (one DEM thread per environment), builds its own environment from the
 picklable ``env_factory``, and runs its budget of episodes: sync the local model from the shared
@@ -37,6 +45,9 @@ import torch
 import torch.multiprocessing as mp
 
 from afrlift._atomic import atomic_path
+from afrlift._cache_files import read_or_missing
+from afrlift._locks import file_lock
+from afrlift._parent_watch import watch_parent
 from afrlift.control.checkpoint import load_checkpoint, save_checkpoint
 from afrlift.control.logs import EPISODE_COLUMNS, STEP_COLUMNS, CsvLog, write_json
 from afrlift.control.net import ActorCritic
@@ -119,11 +130,26 @@ def transfer_gradients(local: torch.nn.Module, shared: torch.nn.Module) -> None:
         sp.grad = lp.grad.detach().clone() if lp.grad is not None else torch.zeros_like(sp)
 
 
+LOGS = {"steps.csv": STEP_COLUMNS, "episodes.csv": EPISODE_COLUMNS}
+
+
+def _wait_at_gate(rank: int, gate, log_q) -> None:
+    """Between two episodes: if the parent asked for a pause (``gate[0]`` > ``gate[1]``), report
+    "parked" (after every row sent so far, the queue being FIFO) and wait until it is lifted."""
+    want = int(gate[0])
+    if want > int(gate[1]):
+        log_q.put({"kind": "parked", "rank": rank, "gen": want})
+        while int(gate[1]) < want:
+            time.sleep(0.002)
+
+
 def _worker(rank: int, restart: int, episodes: int, episode_offset: int, cfg: A3CConfig,
             env_factory: Callable, shared: ActorCritic, optimizer: SharedAdam, lock,
-            log_q, done_counter) -> None:
-    """One A3C worker: ``episodes`` episodes, then exit 0; any exception is reported and exits 1."""
+            log_q, done_counter, gate) -> None:
+    """One A3C worker: ``episodes`` episodes, then exit 0; any exception is reported and exits 1.
+    ``gate``: shared (requested, lifted) pause numbers of the parent's checkpoints."""
     try:
+        watch_parent()
         torch.set_num_threads(1)
         seed = cfg.seed + rank + cfg.processes * restart
         torch.manual_seed(seed)
@@ -132,6 +158,7 @@ def _worker(rank: int, restart: int, episodes: int, episode_offset: int, cfg: A3
         local = ActorCritic(shared.n_obs, shared.n_actions, shared.hidden)
         seen: set[str] = set()
         for ep in range(episodes):
+            _wait_at_gate(rank, gate, log_q)
             new_states: list[str] = []
             t0 = time.perf_counter()
             obs, info = env.reset(seed=seed if ep == 0 else None)
@@ -226,29 +253,49 @@ class A3CTrainer:
     def checkpoint_path(self) -> pathlib.Path:
         return self.run_dir / "checkpoint.pt"
 
-    def _progress(self, done, global_steps, global_episodes, states, deaths, run_name) -> dict:
+    def _progress(self, done, global_steps, global_episodes, states, deaths, run_name,
+                  log_bytes) -> dict:
         return {"episodes_done": [int(v) for v in done], "global_steps": int(global_steps),
                 "global_episodes": int(global_episodes), "states": sorted(states),
-                "deaths": int(deaths), "run_name": run_name}
+                "deaths": int(deaths), "run_name": run_name, "log_bytes": dict(log_bytes)}
 
     def train(self, resume: bool = True) -> dict:
         """Train until every rank has finished ``episodes_per_process`` episodes; returns the
-        summary (also written to summary.json)."""
-        cfg = self.config
+        summary (also written to summary.json). With ``resume``, continue from checkpoint.pt
+        (an unreadable one is moved aside and training starts afresh)."""
         self.run_dir.mkdir(parents=True, exist_ok=True)
+        with file_lock(self.run_dir / "train.lock"):
+            return self._train(resume)
+
+    def _restore(self, resume: bool) -> dict | None:
+        """The checkpoint's progress (model and optimizer loaded), the logs cut back to its
+        rows; None, with the logs emptied, when training starts from the beginning."""
+        ck = read_or_missing(self.checkpoint_path, load_checkpoint, "A3C checkpoint") if resume else None
+        pr = ck["progress"] if ck is not None else None
+        if pr is not None and len(pr["episodes_done"]) != self.config.processes:
+            raise ValueError(f"checkpoint {self.checkpoint_path} was written with "
+                             f"{len(pr['episodes_done'])} processes; A3CConfig.processes = "
+                             f"{self.config.processes}")
+        sizes = pr.get("log_bytes") if pr is not None else {name: 0 for name in LOGS}
+        for name, size in (sizes or {}).items():  # older checkpoints: logs left as they are
+            path = self.run_dir / name
+            if path.exists() and path.stat().st_size > size:
+                with open(path, "r+b") as fh:
+                    fh.truncate(size)
+        if ck is not None:
+            self.model.load_state_dict(ck["model"])
+            self.optimizer.load_state_dict(ck["optimizer"])
+        return pr
+
+    def _train(self, resume: bool) -> dict:
+        cfg = self.config
         n = cfg.processes
         done = [0] * n
         global_steps = global_episodes = deaths_before = 0
         states: set[str] = set()
         run_name = cfg.run_name or f"a3c_seed{cfg.seed}_{time.strftime('%Y%m%d-%H%M%S')}"
-        if resume and self.checkpoint_path.exists():
-            ck = load_checkpoint(self.checkpoint_path)
-            self.model.load_state_dict(ck["model"])
-            self.optimizer.load_state_dict(ck["optimizer"])
-            pr = ck["progress"]
-            if len(pr["episodes_done"]) != n:
-                raise ValueError(f"checkpoint {self.checkpoint_path} was written with "
-                                 f"{len(pr['episodes_done'])} processes; A3CConfig.processes = {n}")
+        pr = self._restore(resume)
+        if pr is not None:
             done = list(pr["episodes_done"])
             global_steps, global_episodes = pr["global_steps"], pr["global_episodes"]
             states = set(pr["states"])
@@ -264,13 +311,16 @@ class A3CTrainer:
         # other worker would then block on its next put (and at exit) for ever.
         queues: dict[int, object] = {}
         counter = torch.tensor(done, dtype=torch.int64).share_memory_()
-        steps_log = CsvLog(self.run_dir / "steps.csv", STEP_COLUMNS)
-        ep_log = CsvLog(self.run_dir / "episodes.csv", EPISODE_COLUMNS)
+        # checkpoint pauses: gate[0] is the pause asked for, gate[1] the last one lifted
+        gate = torch.zeros(2, dtype=torch.int64).share_memory_()
+        logs = {name: CsvLog(self.run_dir / name, cols) for name, cols in LOGS.items()}
+        steps_log, ep_log = logs["steps.csv"], logs["episodes.csv"]
         events = open(self.run_dir / "events.jsonl", "a", encoding="utf-8")
         restarts = [0] * n
         deaths: list[dict] = []
         errors: dict[int, str] = {}
         procs: dict[int, mp.Process] = {}
+        parked: set[int] = set()
         t_start = time.perf_counter()
 
         def start(rank: int) -> None:
@@ -281,7 +331,7 @@ class A3CTrainer:
             p = ctx.Process(target=_worker, name=f"a3c-worker-{rank}",
                             args=(rank, restarts[rank], remaining, int(counter[rank]), cfg,
                                   self.env_factory, self.model, self.optimizer, lock,
-                                  queues[rank], counter))
+                                  queues[rank], counter, gate))
             p.start()
             procs[rank] = p
 
@@ -325,8 +375,17 @@ class A3CTrainer:
                 row["global_episode"] = global_episodes
                 ep_log.write(row)
                 since_ck[0] += 1
+            elif kind == "parked":
+                if row["gen"] == int(gate[0]):
+                    parked.add(row["rank"])
             elif kind == "error":
                 errors[row["rank"]] = row["traceback"]
+
+        def checkpoint() -> None:
+            with lock:
+                self._checkpoint(counter, global_steps, global_episodes, states,
+                                 deaths_before + len(deaths), run_name,
+                                 {name: log.sync() for name, log in logs.items()})
 
         since_ck = [0]
         event("start", run_name=run_name, episodes_done=done)
@@ -342,6 +401,7 @@ class A3CTrainer:
                     drain(0.0)
                     retire(rank)
                     del procs[rank]
+                    parked.discard(rank)
                     if p.exitcode == 0 and int(counter[rank]) >= cfg.episodes_per_process:
                         continue
                     info = {"rank": rank, "exitcode": p.exitcode, "episodes_done": int(counter[rank]),
@@ -361,22 +421,26 @@ class A3CTrainer:
                     restarts[rank] += 1
                     start(rank)
                     event("worker_replaced", rank=rank, restart=restarts[rank])
-                if since_ck[0] >= cfg.checkpoint_every:
-                    with lock:
-                        self._checkpoint(counter, global_steps, global_episodes, states,
-                                         deaths_before + len(deaths), run_name)
-                    since_ck[0] = 0
+                if int(gate[0]) > int(gate[1]):
+                    # pausing: checkpoint once every live worker is parked between episodes
+                    if set(procs) <= parked:
+                        checkpoint()
+                        since_ck[0] = 0
+                        parked.clear()
+                        gate[1] = gate[0]
+                elif since_ck[0] >= cfg.checkpoint_every and procs:
+                    gate[0] += 1
             drain(0.0)
+            checkpoint()
         finally:
+            gate[1] = gate[0]
             for p in procs.values():
                 p.terminate()
                 p.join()
             for q in queues.values():
                 q.close()
-            steps_log.close()
-            ep_log.close()
-        self._checkpoint(counter, global_steps, global_episodes, states,
-                         deaths_before + len(deaths), run_name)
+            for log in logs.values():
+                log.close()
         with atomic_path(self.run_dir / "model.pt") as tmp:
             torch.save(self.model.state_dict(), tmp)
         summary = {"run_name": run_name, "episodes": global_episodes, "env_steps": global_steps,
@@ -389,17 +453,22 @@ class A3CTrainer:
         write_json(self.run_dir / "summary.json", summary)
         return summary
 
-    def _checkpoint(self, counter, global_steps, global_episodes, states, deaths, run_name) -> None:
+    def _checkpoint(self, counter, global_steps, global_episodes, states, deaths, run_name,
+                    log_bytes) -> None:
         save_checkpoint(self.checkpoint_path, self.model, self.optimizer,
                         self._progress(counter.tolist(), global_steps, global_episodes, states,
-                                       deaths, run_name))
+                                       deaths, run_name, log_bytes))
 
 
 def load_model(path: str | os.PathLike, hidden: int = 32, n_obs: int = 6,
                n_actions: int = 5) -> ActorCritic:
     """An ActorCritic from model.pt or checkpoint.pt (weights_only loading)."""
-    obj = torch.load(path, map_location="cpu", weights_only=True)
-    state = obj["model"] if isinstance(obj, dict) and "model" in obj and "version" in obj else obj
-    model = ActorCritic(n_obs, n_actions, hidden)
-    model.load_state_dict(state)
+    try:
+        obj = torch.load(path, map_location="cpu", weights_only=True)
+        state = obj["model"] if isinstance(obj, dict) and "model" in obj and "version" in obj else obj
+        model = ActorCritic(n_obs, n_actions, hidden)
+        model.load_state_dict(state)
+    except Exception as exc:  # torch raises several types for a damaged or foreign file
+        raise ValueError(f"A3C model {os.fspath(path)!r} is unreadable or not an ActorCritic("
+                         f"hidden={hidden}, n_actions={n_actions}): {type(exc).__name__}: {exc}") from exc
     return model

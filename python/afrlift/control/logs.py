@@ -38,6 +38,12 @@ class CsvLog:
     def flush(self) -> None:
         self._fh.flush()
 
+    def sync(self) -> int:
+        """Flush the rows to disk (fsync) and return the file's length in bytes."""
+        self._fh.flush()
+        os.fsync(self._fh.fileno())
+        return os.fstat(self._fh.fileno()).st_size
+
     def close(self) -> None:
         self._fh.close()
 

@@ -3,8 +3,10 @@
 Head mode puts into each bucket, as it enters below the head, material that was poured into
 the same bucket (upright, as on the up-leg) and left to settle. A fill is determined by the
 material, the PSD, the requested mass, the bucket and the seed, and is cached as one ``.npz``
-(no pickle) under a key hashed from those. Positions are stored in the bucket's own frame
-(a along the belt, n outward, y across) so any bucket at any place can receive them.
+(no pickle) under a key hashed from those, which the file also stores: a fill is read only
+for its own key, and an unreadable one is moved aside and settled again. Positions are stored in
+the bucket's own frame (a along the belt, n outward, y across) so any bucket at any place can
+receive them.
 """
 from __future__ import annotations
 
@@ -18,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from afrlift._atomic import atomic_path
+from afrlift._cache_files import read_or_missing
 from afrlift.elevator import geometry as geo
 from afrlift.elevator.material import MaterialConfig, WallConfig
 from afrlift.elevator.psd import PSD
@@ -45,20 +48,25 @@ class SettledFill:
     def __len__(self) -> int:
         return int(self.a.size)
 
-    def save(self, path) -> None:
+    def save(self, path, key: str = "") -> None:
+        """Write the fill to ``path`` atomically; ``key``: the :func:`fill_key` it was made for."""
         meta = json.dumps({"version": FILL_VERSION, "requested_mass": self.requested_mass,
-                           "settle_time": self.settle_time}).encode()
+                           "settle_time": self.settle_time, "key": key}).encode()
         with atomic_path(path) as tmp, open(tmp, "wb") as fh:
             np.savez(fh, a=self.a, n=self.n, y=self.y, radius=self.radius, mass=self.mass,
                      meta=np.frombuffer(meta, dtype=np.uint8))
 
     @classmethod
-    def load(cls, path) -> "SettledFill":
+    def load(cls, path, key: str | None = None) -> "SettledFill":
+        """Read a fill saved by :meth:`save`; with ``key``, only the fill made for that key."""
         with np.load(path, allow_pickle=False) as d:
             meta = json.loads(d["meta"].tobytes().decode())
             if meta.get("version") != FILL_VERSION:
                 raise ValueError(f"settled fill {os.fspath(path)!r} has version "
                                  f"{meta.get('version')!r}, expected {FILL_VERSION}")
+            if key is not None and meta.get("key") != key:
+                raise ValueError(f"settled fill {os.fspath(path)!r} was made for key "
+                                 f"{meta.get('key')!r}, not {key!r}")
             return cls(d["a"], d["n"], d["y"], d["radius"], d["mass"],
                        float(meta["requested_mass"]), float(meta["settle_time"]))
 
@@ -146,11 +154,9 @@ def cached_fill(cache_dir, scene: SceneConfig, material: MaterialConfig, psd: PS
     Returns (fill, computed) with computed True when a settle was run."""
     key = fill_key(scene, material, psd, mass, seed, dt)
     path = pathlib.Path(cache_dir) / f"fill-{key}.npz"
-    if path.exists():
-        try:
-            return SettledFill.load(path), False
-        except (OSError, ValueError, KeyError):
-            pass  # corrupt or old: settle again and overwrite atomically
+    fill = read_or_missing(path, lambda p: SettledFill.load(p, key=key), "settled fill")
+    if fill is not None:
+        return fill, False
     fill = settle_fill(scene, material, psd, mass, seed, dt, threads)
-    fill.save(path)
+    fill.save(path, key=key)
     return fill, True

@@ -97,7 +97,10 @@ class RunRecord:
             np.savez_compressed(fh, **arrays)
 
     @classmethod
-    def load(cls, path: str | os.PathLike) -> "RunRecord":
+    def load(cls, path: str | os.PathLike, key: str | None = None) -> "RunRecord":
+        """Read a record saved by :meth:`save`. With ``key``, the record must be the one made
+        for that key (the key it stores): a record copied or renamed onto another key's file
+        raises :class:`RecordError` instead of being served for the wrong request."""
         try:
             with np.load(path, allow_pickle=False) as data:
                 arrays = {k: data[k] for k in data.files}
@@ -110,6 +113,9 @@ class RunRecord:
         if meta.get("version") != RECORD_VERSION:
             raise RecordError(f"run record {os.fspath(path)!r} has version {meta.get('version')!r}; "
                               f"this afrlift reads version {RECORD_VERSION}")
+        if key is not None and meta.get("key") != key:
+            raise RecordError(f"run record {os.fspath(path)!r} was made for key {meta.get('key')!r}, "
+                              f"not for the requested key {key!r} (copied or moved onto another key)")
         try:
             frames = [WindowFrame(**{name: arrays[f"frame{k}_{name}"] for name in WindowFrame.ARRAYS},
                                   **fm) for k, fm in enumerate(meta["frames"])]

@@ -4,18 +4,25 @@
 measurement once and stores it. Several processes may share one store: a per-key lock file
 (``fcntl.flock``) makes the second process wait for the first and then read its record instead
 of simulating again; records are written to a temporary file and renamed into place, so a
-reader never sees half a record. A corrupt record is moved aside and measured again.
+reader never sees half a record. Each record stores the key it was made for, and a record is
+served only for that key: one that is unreadable, or was copied onto another key's file, is
+moved aside (``<key>.npz.corrupt-<n>``, logged) and measured again.
+
+A worker process whose parent dies (:mod:`afrlift._parent_watch`) finishes the measurement in
+hand and stores it before it exits.
 """
 from __future__ import annotations
 
-import fcntl
+import dataclasses
 import json
-import os
 import pathlib
 from typing import Callable
 
 from afrlift._atomic import write_text_atomic
-from afrlift.elevator.record import RecordError, RunRecord
+from afrlift._cache_files import read_or_missing
+from afrlift._locks import file_lock
+from afrlift._parent_watch import task
+from afrlift.elevator.record import RunRecord
 from afrlift.elevator.request import MeasurementRequest
 
 Runner = Callable[[MeasurementRequest], RunRecord]
@@ -39,7 +46,8 @@ class OutcomeStore:
         return self.root / "fills"
 
     def __contains__(self, request: MeasurementRequest) -> bool:
-        return self.path(request.key()).exists()
+        """True when the store holds a readable record made for ``request``."""
+        return self.get(request) is not None
 
     def keys(self) -> list[str]:
         d = self.root / "records"
@@ -47,42 +55,38 @@ class OutcomeStore:
 
     # ---- access -------------------------------------------------------------------------
     def get(self, request: MeasurementRequest) -> RunRecord | None:
-        """The stored record for ``request``, or None."""
-        p = self.path(request.key())
-        if not p.exists():
-            return None
-        return RunRecord.load(p)
+        """The stored record for ``request``, or None (absent, unreadable or another key's)."""
+        return self._read(request.key())
 
-    def put(self, request: MeasurementRequest, record: RunRecord) -> None:
+    def _read(self, key: str) -> RunRecord | None:
+        return read_or_missing(self.path(key), lambda p: RunRecord.load(p, key=key), "run record")
+
+    def put(self, request: MeasurementRequest, record: RunRecord) -> RunRecord:
+        """Store ``record`` under ``request``'s key (a record without a key gets it); returns
+        the record as stored."""
         key = request.key()
+        if record.key != key:
+            if record.key:
+                raise ValueError(f"OutcomeStore.put: record.key = {record.key!r} is not the "
+                                 f"request's key {key!r}")
+            record = dataclasses.replace(record, key=key)
         record.save(self.path(key))
         write_text_atomic(self.root / "records" / f"{key}.json",
                           json.dumps(request.to_dict(), indent=1, sort_keys=True))
+        return record
 
     def get_or_run(self, request: MeasurementRequest) -> RunRecord:
         """The record for ``request``: read from the store, else simulated once and stored."""
         key = request.key()
-        p = self.path(key)
-        if p.exists():
-            try:
-                return RunRecord.load(p)
-            except RecordError:
-                pass
-        lock_dir = self.root / "locks"
-        lock_dir.mkdir(parents=True, exist_ok=True)
-        with open(lock_dir / f"{key}.lock", "w") as lock:
-            fcntl.flock(lock.fileno(), fcntl.LOCK_EX)
-            try:
-                if p.exists():
-                    try:
-                        return RunRecord.load(p)
-                    except RecordError:
-                        os.replace(p, p.with_suffix(".corrupt"))
-                record = self._run(request)
-                self.put(request, record)
+        record = self._read(key)
+        if record is not None:
+            return record
+        with file_lock(self.root / "locks" / f"{key}.lock"):
+            record = self._read(key)   # another process may have stored it meanwhile
+            if record is not None:
                 return record
-            finally:
-                fcntl.flock(lock.fileno(), fcntl.LOCK_UN)
+            with task():               # a worker whose parent died still stores this record
+                return self.put(request, self._run(request))
 
     def _run(self, request: MeasurementRequest) -> RunRecord:
         self.runs += 1

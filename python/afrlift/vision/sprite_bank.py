@@ -20,6 +20,7 @@ import tempfile
 from dataclasses import dataclass, field
 
 
+from afrlift._cache_files import read_or_missing
 from afrlift.vision._checks import check_range
 from afrlift.vision._files import read_png, read_versioned_json, sha256_file, write_png
 from afrlift.vision.procedural_photos import MATERIALS, procedural_photos
@@ -118,8 +119,9 @@ def procedural_sprite_bank(n_per_material: int = 300, seed: int = 0, *,
     if cache_dir is not None:
         key = hashlib.sha256(json.dumps(source, sort_keys=True).encode()).hexdigest()[:16]
         folder = pathlib.Path(cache_dir) / f"sprites-{key}"
-        if folder.is_dir():
-            return SpriteBank.load(folder)
+        cached = read_or_missing(folder, SpriteBank.load, "sprite bank")
+        if cached is not None:
+            return cached
     sprites = {m: [separate_background(p.image, params)
                    for p in procedural_photos(m, n_per_material, seed, photo_size)] for m in materials}
     bank = SpriteBank(sprites=sprites, source=source)

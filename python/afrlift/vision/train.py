@@ -24,6 +24,7 @@ import torch
 from torch import nn
 
 from afrlift._atomic import write_text_atomic
+from afrlift._cache_files import read_or_missing
 from afrlift.vision.checkpoint import load_checkpoint, save_checkpoint
 from afrlift.vision.metrics import ScoreAccumulator, SegmentationScores
 from afrlift.vision.models import build_model, count_parameters
@@ -194,8 +195,14 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
     amp_info: dict = {}
 
     last_path, best_path = out / "last.pt", out / "best.pt"
-    if resume and last_path.exists():
-        state = load_checkpoint(last_path, map_location=device)
+    # an unreadable last.pt, or a best.pt lost after it, is moved aside: training starts again
+    # (every epoch is seeded by (seed, epoch), so the run repeats the one that was lost)
+    state = read_or_missing(last_path, lambda p: load_checkpoint(p, map_location=device),
+                            "training checkpoint") if resume else None
+    if state is not None and state["best_epoch"] >= 1 and \
+            read_or_missing(best_path, load_checkpoint, "best checkpoint") is None:
+        state = None
+    if state is not None:
         old = state["train_config"]
         diff = [k for k, v in config.to_dict().items() if k not in RESUMABLE_CHANGES and old.get(k) != v]
         if diff:
