@@ -104,10 +104,11 @@ def test_fill_killed_mid_record_leaves_no_process_and_its_records_stored(tiny_ru
         (records / f"{key}.npz").unlink()
     env = dict(os.environ, AFRLIFT_CACHE=str(cache))
     proc = subprocess.Popen([sys.executable, "-m", "orchestrator", "+experiment=wood", *TINY,
-                             "stages=[fill]", f"hydra.run.dir={tmp_path / 'killed'}"],
+                             "stages=[fill,dataset]", f"hydra.run.dir={tmp_path / 'killed'}"],
                             cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     locks = cache / "outcomes" / "locks"
-    # a worker creates a key's lock file when it starts simulating that key
+    # a worker creates a key's lock file when it starts simulating that key (the fill only
+    # measures what a later stage needs: here the dataset)
     wait_for(lambda: locks.exists() and len(list(locks.glob("*.lock"))) == 2, 300,
              what="both fill workers to start a record")
     left = kill_hard(proc)
@@ -117,7 +118,7 @@ def test_fill_killed_mid_record_leaves_no_process_and_its_records_stored(tiny_ru
     assert {p.stem for p in records.glob("*.npz")} >= gone   # the records in hand were stored
     for key in gone:
         assert RunRecord.load(records / f"{key}.npz", key=key).key == key
-    cfg = compose_cfg(["+experiment=wood", *TINY, "stages=[fill]"], cache)
+    cfg = compose_cfg(["+experiment=wood", *TINY, "stages=[fill,dataset]"], cache)
     run(cfg, out_dir=tmp_path / "rerun", base_dir=ROOT)
     st = json.loads((tmp_path / "rerun" / "metrics.json").read_text())["stages"]
     assert st["fill"]["simulated"] == 0 and st["fill"]["states"] == 3

@@ -140,7 +140,7 @@ def _wait_at_gate(rank: int, gate, log_q) -> None:
     if want > int(gate[1]):
         log_q.put({"kind": "parked", "rank": rank, "gen": want})
         while int(gate[1]) < want:
-            time.sleep(0.002)
+            time.sleep(0.005)
 
 
 def _worker(rank: int, restart: int, episodes: int, episode_offset: int, cfg: A3CConfig,
