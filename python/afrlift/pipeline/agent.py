@@ -18,8 +18,9 @@ from typing import Any
 
 import numpy as np
 
+from afrlift._cache_files import read_json, read_or_missing
 from afrlift.control import ElevatorContext, EnvConfig
-from afrlift.control.a3c import A3CConfig
+from afrlift.control.a3c_config import A3CConfig
 from afrlift.elevator import StoreMeasure
 from afrlift.pipeline.cache import Cache
 from afrlift.pipeline.plan import Plan, measure, reward_masks, train_states
@@ -92,7 +93,7 @@ def _success_share(episodes_csv: pathlib.Path) -> float:
 
 def run(inputs: AgentInputs, config: AgentConfig, cache: Cache) -> AgentResult:
     from afrlift.control import EnvFactory
-    from afrlift.control.a3c import A3CTrainer
+    from afrlift.control.a3c import A3CTrainer, load_model
     t0 = time.perf_counter()
     n_masks = 0
     for ctx, v in bar(inputs.mask_states, inputs.progress, desc=f"masks ({inputs.masks.source})",
@@ -106,12 +107,15 @@ def run(inputs: AgentInputs, config: AgentConfig, cache: Cache) -> AgentResult:
     summary_path = run_dir / "summary.json"
     a3c = config.a3c
     budget = [a3c.episodes_per_process] * a3c.processes
-    cached = summary_path.exists() and json.loads(summary_path.read_text()).get("episodes_done") == budget
+    summary = read_or_missing(summary_path, read_json, "A3C summary")
+    model_ok = read_or_missing(run_dir / "model.pt", lambda q: load_model(
+        q, hidden=a3c.hidden, n_actions=len(config.env.actions)), "A3C model") is not None
+    cached = summary is not None and summary.get("episodes_done") == budget and model_ok
     if not cached:
         cfg = dataclasses.replace(a3c, run_name=a3c.run_name or f"{inputs.experiment}-{key}")
         log.info("a3c %s: %d processes x %d episodes", key, cfg.processes, cfg.episodes_per_process)
         A3CTrainer(cfg, factory, run_dir, n_actions=len(config.env.actions)).train(resume=True)
-    summary = json.loads(summary_path.read_text())
+    summary = read_json(summary_path)
     out = AgentResult(key=key, dir=str(run_dir), cached=cached, summary=summary,
                       masks_key=inputs.masks.key, masks_precomputed=n_masks,
                       train_success_last20pct=_success_share(run_dir / "episodes.csv"),

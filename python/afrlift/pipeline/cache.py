@@ -16,6 +16,8 @@ import shutil
 from dataclasses import dataclass
 from typing import Callable
 
+from afrlift._cache_files import build_dir_once
+
 from afrlift.elevator import OutcomeStore
 from afrlift.hashing import content_key
 
@@ -42,25 +44,12 @@ class Cache:
 
 
 def build_once(root: pathlib.Path, build: Callable[[pathlib.Path], object],
-               verify: Callable[[pathlib.Path], object], invalid: type[Exception]) -> pathlib.Path:
-    """A directory at ``root`` that ``verify`` accepts (it raises ``invalid`` otherwise), else
-    built by ``build`` under a temporary name and renamed into place; when another process
-    renamed its build first, theirs is kept."""
-    try:
-        verify(root)
-        return root
-    except invalid:
-        if root.exists():
-            shutil.rmtree(root)
-    tmp = root.with_name(f"{root.name}.tmp{os.getpid()}")
-    if tmp.exists():
-        shutil.rmtree(tmp)
-    build(tmp)
-    try:
-        os.rename(tmp, root)
-    except OSError:
-        shutil.rmtree(tmp, ignore_errors=True)
-    return root
+               verify: Callable[[pathlib.Path], object], what: str = "cache folder") -> pathlib.Path:
+    """A directory at ``root`` that ``verify`` accepts, else built by ``build`` under a
+    temporary name and renamed into place, under a lock so that concurrent runs build it once
+    (:func:`afrlift._cache_files.build_dir_once`: a rejected folder is moved aside, leftovers
+    of killed builds are removed)."""
+    return build_dir_once(root, build, verify, what)
 
 
 def link_or_copy(src: pathlib.Path, dst: pathlib.Path) -> None:

@@ -91,7 +91,7 @@ def run(inputs: DatasetInputs, config: DatasetConfig, cache: Cache) -> DatasetRe
         build_once(root / name, lambda out: build_dataset(
             _cycle(_frames(recs), n, d.seed + offset), out, bank=bank_of(), seed=seed,
             test_fraction=0.0 if name == "train" else 1.0, name=f"{name}-{key}", width=d.width,
-            height=d.height, progress=inputs.progress, **styled), load_manifest, DatasetError)
+            height=d.height, progress=inputs.progress, **styled), load_manifest, "dataset")
     build("train", train_recs, d.train_images, 0, d.seed, None, lambda: bank)
     build("test", test_recs, d.test_images, 1, d.seed + 1, None, lambda: bank)
     build("shifted", test_recs, d.shifted_images, 2, d.seed + 1000, StyleRanges.shifted(), sspec.bank)

@@ -19,6 +19,7 @@ from typing import Callable, Iterable, Iterator, Sequence
 
 import numpy as np
 
+from afrlift._parent_watch import watch_parent
 from afrlift.elevator import MeasurementRequest, OutcomeStore, RunRecord
 from afrlift.pipeline.cache import Cache
 from afrlift.pipeline.configs import FillConfig
@@ -68,7 +69,8 @@ def execute_in_processes(requests: Sequence[MeasurementRequest], store_root: str
         for r in bar(requests, progress, desc="fill outcome store", unit="record"):
             yield _measure_in_store(r, store_root)
         return
-    with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
+    with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"),
+                             initializer=watch_parent) as pool:
         futs = [pool.submit(_measure_in_store, r, store_root) for r in requests]
         for f in bar(as_completed(futs), progress, total=len(futs), desc="fill outcome store",
                      unit="record"):

@@ -13,6 +13,8 @@ import pathlib
 import time
 from dataclasses import dataclass
 
+from afrlift._cache_files import read_json, read_or_missing
+from afrlift._locks import file_lock
 from afrlift.hashing import sha256_file
 from afrlift.pipeline.cache import Cache
 from afrlift.pipeline.dataset import DatasetResult
@@ -75,18 +77,28 @@ def _train_and_score(cfg: TrainConfig, root: pathlib.Path, out: pathlib.Path) ->
             "amp": res.amp, "model": cfg.model, "train_config": cfg.to_dict()}
 
 
+def _finished_training(final: pathlib.Path, best: pathlib.Path) -> dict | None:
+    """final.json of a finished training whose best.pt is readable, else None (retrained)."""
+    from afrlift.vision.checkpoint import load_checkpoint
+    info = read_or_missing(final, read_json, "segmenter marker")
+    if info is not None and read_or_missing(best, load_checkpoint, "segmenter checkpoint") is None:
+        return None
+    return info
+
+
 def run(inputs: SegmenterInputs, config: TrainConfig, cache: Cache) -> SegmenterResult:
     root = pathlib.Path(inputs.dataset.root)
     key = cache.key({"train": {k: v for k, v in config.to_dict().items() if k not in RESUMABLE_TRAIN_KEYS},
                      "data": inputs.dataset.key, "v": 1})
     out = cache.dir("vision", "segmenter", key)
-    final = out / "final.json"
+    final, best = out / "final.json", out / "best.pt"
     t0 = time.perf_counter()
-    cached = final.exists()
-    if not cached:
-        write_json(final, _train_and_score(config, root, out))
-    info = json.loads(final.read_text())
-    best = out / "best.pt"
+    with file_lock(out.with_name(f"{key}.lock")):  # one multirun job trains, the others wait
+        info = _finished_training(final, best)
+        cached = info is not None
+        if not cached:
+            write_json(final, _train_and_score(config, root, out))
+            info = read_json(final)
     names = SegmenterResult.__dataclass_fields__
     res = SegmenterResult(key=key, dir=str(out), checkpoint=str(best), checkpoint_sha256=sha256_file(best),
                           cached=cached, wall_s=time.perf_counter() - t0, dataset_root=str(root),
