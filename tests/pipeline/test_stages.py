@@ -108,12 +108,10 @@ def test_fill_stores_what_its_executor_returns_and_asks_only_for_what_is_missing
 
 
 def test_build_once_keeps_a_verified_directory_and_renames_a_new_build(tmp_path):
-    class Missing(Exception):
-        pass
-
     def verify(d):
         if not (d / "done").exists():
-            raise Missing(d)
+            raise ValueError(f"{d} is not built")
+        return d
     built = []
 
     def build(d):
@@ -121,9 +119,9 @@ def test_build_once_keeps_a_verified_directory_and_renames_a_new_build(tmp_path)
         d.mkdir()
         (d / "done").write_text("1")
     root = tmp_path / "artifact"
-    assert build_once(root, build, verify, Missing) == root and (root / "done").exists()
+    assert build_once(root, build, verify, "artifact") == root and (root / "done").exists()
     assert built[0].startswith("artifact.tmp")
-    build_once(root, build, verify, Missing)
+    build_once(root, build, verify, "artifact")
     assert len(built) == 1 and not list(tmp_path.glob("*.tmp*"))
     link_or_copy(root / "done", tmp_path / "run" / "done")
     assert (tmp_path / "run" / "done").read_text() == "1"

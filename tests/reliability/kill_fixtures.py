@@ -83,7 +83,7 @@ class _SlowEnv:
 
 
 def a3c(run_dir: str, episodes: int, delay: float = 0.0, start_method: str = "spawn") -> dict:
-    from control_fixtures import DiscMasks, TableMeasure, contexts
+    from afrlift.control.known_problem import DiscMasks, TableMeasure, contexts
 
     from afrlift.control import EnvFactory
     from afrlift.control.a3c import A3CConfig, A3CTrainer
