@@ -35,6 +35,7 @@ void Simulation::setup_grid() {
   grid_.setup(lo_, hi_, periodic_, 2.0 * rmin + skin_);
   cells_.resize(grid_.count());
   static_bins_.resize(grid_.count());
+  moving_bins_.resize(grid_.count());
   for (int k = 0; k < 3; ++k) {
     if (periodic_[k] && hi_[k] - lo_[k] < 2.0 * (2.0 * rmax + skin_)) {
       std::ostringstream s;

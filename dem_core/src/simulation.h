@@ -181,13 +181,10 @@ class Simulation {
   // these, not its cell's bin, so particles a layer above a floor test nothing.
   std::vector<int> wall_start_, wall_items_;
   std::vector<std::vector<int>> wall_items_by_thread_;
-  struct MeshBox {                         // a moving mesh's bounding box at the last build
-    Vec3 lo, hi;
-    size_t first, last;                    // its triangles in moving_corners_
-  };
   std::vector<std::array<Vec3, 3>> moving_corners_;  // moving triangles at the last build
-  std::vector<int> moving_ids_;            // ... their global triangle ids
-  std::vector<MeshBox> moving_boxes_;
+  std::vector<int> moving_ids_;            // ... their global triangle ids, from first_moving_id_
+  int first_moving_id_ = 0;
+  CellIndex moving_bins_;                  // ... by occupied cell
   std::vector<int> planes_;
   std::vector<uint32_t> near_planes_;      // per particle: bit k set if plane k may touch it
   std::vector<Vec3Array> mesh_at_build_;

@@ -44,21 +44,15 @@ void Simulation::bin_static_triangles() {
   bin_triangles(grid_, corners, ids, grid_rmax_ + skin_, nullptr, static_bins_);
 }
 
-// Moving triangles (buckets) move every step and are re-found at every build: rather than
-// binning each into the cells of its box, each particle keeps the moving triangles within its
-// reach r_i + skin, found through the meshes' bounding boxes.
+// Moving triangles (buckets, a drum) move every step and are binned again at every build,
+// into the occupied cells only.
 void Simulation::collect_moving_triangles() {
   moving_corners_.clear();
   moving_ids_.clear();
-  moving_boxes_.clear();
-  for (size_t m = 0; m < meshes_.size(); ++m) {
-    const Mesh& mesh = meshes_[m];
-    if (mesh.is_plane || !mesh.moving()) continue;
-    const size_t first = moving_corners_.size();
-    add_triangles(m, moving_corners_, moving_ids_);
-    moving_boxes_.push_back({mesh.vertices.rowwise().minCoeff(), mesh.vertices.rowwise().maxCoeff(),
-                             first, moving_corners_.size()});
-  }
+  first_moving_id_ = static_cast<int>(tri_refs_.size());
+  for (size_t m = 0; m < meshes_.size(); ++m)
+    if (!meshes_[m].is_plane && meshes_[m].moving()) add_triangles(m, moving_corners_, moving_ids_);
+  bin_triangles(grid_, moving_corners_, moving_ids_, grid_rmax_ + skin_, &cells_, moving_bins_);
 }
 
 void Simulation::walls_in_reach_of(int64_t i, std::vector<int>& out) const {
@@ -74,13 +68,12 @@ void Simulation::walls_in_reach_of(int64_t i, std::vector<int>& out) const {
     const Vec3 a = mesh.vertices.col(tri[0]), b = mesh.vertices.col(tri[1]), c = mesh.vertices.col(tri[2]);
     if ((x - closest_point_on_triangle(x, a, b, c).point).squaredNorm() <= reach2) out.push_back(id);
   }
-  for (const MeshBox& bx : moving_boxes_) {
-    if ((x.array() < bx.lo.array() - reach).any() || (x.array() > bx.hi.array() + reach).any()) continue;
-    for (size_t k = bx.first; k < bx.last; ++k) {
-      const auto& c = moving_corners_[k];
-      if ((x - closest_point_on_triangle(x, c[0], c[1], c[2]).point).squaredNorm() <= reach2)
-        out.push_back(moving_ids_[k]);
-    }
+  // ids ascending within a cell, so the list keeps the order of the triangles
+  for (int e = moving_bins_.begin(cell); e < moving_bins_.end(cell); ++e) {
+    const int id = moving_bins_.item(e);
+    const auto& c = moving_corners_[id - first_moving_id_];
+    if ((x - closest_point_on_triangle(x, c[0], c[1], c[2]).point).squaredNorm() <= reach2)
+      out.push_back(id);
   }
 }
 
