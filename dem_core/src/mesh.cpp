@@ -38,7 +38,10 @@ ClosestPoint closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3&
 void Mesh::update(double time, const std::vector<Belt>& belts) {
   if (!moving()) return;
   pose = pose_at(motion, time, belts);
-  vertices = (pose.rotation * reference).colwise() + pose.translation;
+  // in place: no temporary of the vertex array at each step
+  vertices.resize(3, reference.cols());
+  vertices.noalias() = pose.rotation * reference;
+  vertices.colwise() += pose.translation;
 }
 
 void Mesh::rebase(double time) {
