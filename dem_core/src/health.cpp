@@ -41,12 +41,6 @@ void Simulation::check_timestep() const {
   }
 }
 
-bool Simulation::healthy(const Vec3& x, const Vec3& v) const {
-  bool ok = finite3(x) && finite3(v) && v.squaredNorm() <= max_speed_ * max_speed_;
-  for (int k = 0; k < 3; ++k) ok &= periodic_[k] || (x[k] >= lo_[k] && x[k] <= hi_[k]);
-  return ok;
-}
-
 int64_t Simulation::first_unhealthy() const {
   int64_t bad = -1;
   for (int64_t i = 0; i < static_cast<int64_t>(p_.size()); ++i)

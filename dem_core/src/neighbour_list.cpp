@@ -116,9 +116,11 @@ void Simulation::pair_history_by_key(std::vector<int64_t>& sorted_keys,
 void Simulation::reorder_wall_slots(const std::vector<int>& order) {
   std::vector<WallSlot> slots(p_.size() * kWallSlots);
   std::vector<uint8_t> in_use(p_.size());
+  // a particle whose slots are not in use has them all empty, as the new array starts
   for (size_t k = 0; k < order.size(); ++k) {
-    std::copy_n(wall_slots_.begin() + static_cast<size_t>(order[k]) * kWallSlots, kWallSlots, slots.begin() + k * kWallSlots);
     in_use[k] = wall_in_use_[order[k]];
+    if (in_use[k])
+      std::copy_n(wall_slots_.begin() + static_cast<size_t>(order[k]) * kWallSlots, kWallSlots, slots.begin() + k * kWallSlots);
   }
   wall_slots_.swap(slots);
   wall_in_use_.swap(in_use);

@@ -33,9 +33,13 @@ void Simulation::pair_forces() {
       const double rs = ri + rj;
       const double dist2 = d.squaredNorm();
       if (dist2 >= rs * rs) {
-        if (pair_touch_[k]) pair_hist_[k].reset();  // a contact that just ended forgets its history
-        pair_touch_[k] = 0;
-        pair_capacity_[k] = 0.0;
+        // A contact that just ended forgets its history; a pair that stays apart (most of the
+        // list) writes nothing.
+        if (pair_touch_[k]) {
+          pair_hist_[k].reset();
+          pair_touch_[k] = 0;
+          pair_capacity_[k] = 0.0;
+        }
         continue;
       }
       pair_touch_[k] = 1;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "air_drag.h"
+#include "checks.h"
 #include "contact_law.h"
 #include "kinematics.h"
 #include "materials.h"
@@ -102,7 +103,11 @@ class Simulation {
   // new_index maps old particle indices to new ones (-1: removed).
   bool remove_sunk_particles(std::vector<int>& new_index);
   // finite, not faster than max_speed, and inside the domain along every non-periodic axis
-  bool healthy(const Vec3& x, const Vec3& v) const;
+  bool healthy(const Vec3& x, const Vec3& v) const {  // inline: the drift scan's inner loop
+    bool ok = finite3(x) && finite3(v) && v.squaredNorm() <= max_speed_ * max_speed_;
+    for (int k = 0; k < 3; ++k) ok &= periodic_[k] || (x[k] >= lo_[k] && x[k] <= hi_[k]);
+    return ok;
+  }
   int64_t first_unhealthy() const;  // the lowest-id particle that is not healthy, or -1
   [[noreturn]] void report_unhealthy(int64_t i) const;  // throws the error that says why
   void compute_forces();
