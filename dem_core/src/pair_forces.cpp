@@ -72,7 +72,6 @@ void Simulation::pair_forces() {
       ContactHistory& h = pair_hist_[k];
       if (flip) { h.shear = -h.shear; h.rolling = -h.rolling; }
       const ContactOutput o = contact_force(c, pp, dt_, h);
-      if (flip) { h.shear = -h.shear; h.rolling = -h.rolling; }
       PairSums& si = sums[i - base];
       PairSums& sj = sums[j - base];
       si.force += o.force;
@@ -81,9 +80,15 @@ void Simulation::pair_forces() {
       sj.torque += o.torque_j;
       pair_capacity_[k] = o.rolling_capacity;
       if (o.rolling_capacity > 0.0) {
+        // cdt: last step's couple (kept in the history, within the present capacity) acts
+        // first; pair_rolling corrects it (rolling_static.h)
+        h.rolling = cdt_within_capacity(h.rolling, o.rolling_capacity);
+        si.torque += h.rolling;
+        sj.torque -= h.rolling;
         si.capacity += o.rolling_capacity;
         sj.capacity += o.rolling_capacity;
       }
+      if (flip) { h.shear = -h.shear; h.rolling = -h.rolling; }
     }
   }
 }
@@ -139,11 +144,16 @@ void Simulation::pair_rolling() {
       const double capacity = pair_capacity_[k];
       if (capacity <= 0.0) continue;
       const int i = pair_i_[k], j = pair_j_[k];
-      const Vec3 tr = cdt_pair_torque(w_free_.col(i), w_free_.col(j), capacity_[i], capacity_[j],
-                                      p_.inv_inertia[i], p_.inv_inertia[j], capacity,
-                                      p_.omega.col(i) - p_.omega.col(j), dt_);
-      sums[i - base].torque += tr;
-      sums[j - base].torque -= tr;
+      // the couple on i, kept as seen from the lower id (see pair_forces)
+      const double sign = p_.id[i] > p_.id[j] ? -1.0 : 1.0;
+      Vec3& kept = pair_hist_[k].rolling;
+      const Vec3 previous = sign * kept;
+      const Vec3 tr = cdt_pair_torque(previous, w_free_.col(i), w_free_.col(j), capacity_[i],
+                                      capacity_[j], p_.inv_inertia[i], p_.inv_inertia[j],
+                                      capacity, p_.omega.col(i) - p_.omega.col(j), dt_);
+      kept = sign * tr;
+      sums[i - base].torque += tr - previous;  // the previous couple is already applied
+      sums[j - base].torque -= tr - previous;
     }
   }
   const int64_t n = static_cast<int64_t>(p_.size());

@@ -16,6 +16,8 @@
 // are taken together, with the capacity-weighted mean of their walls' angular velocities.
 #pragma once
 
+#include <cmath>
+
 #include "contact_rolling.h"
 #include "vec.h"
 
@@ -28,13 +30,26 @@ struct CdtWallSums {
   double capacity = 0.0;
 };
 
-// Torque on i of a pair contact of capacity C > 0 (j receives the opposite).
-inline Vec3 cdt_pair_torque(const Vec3& w_free_i, const Vec3& w_free_j, double capacity_i,
-                            double capacity_j, double inv_inertia_i, double inv_inertia_j,
-                            double capacity, const Vec3& w_rel, double dt) {
+// A kept couple scaled back to at most the contact's present capacity.
+inline Vec3 cdt_within_capacity(const Vec3& couple, double capacity) {
+  const double m2 = couple.squaredNorm();
+  if (m2 <= capacity * capacity) return couple;
+  return couple * (capacity / std::sqrt(m2));
+}
+
+// Couple on i of a pair contact of capacity C > 0 (j receives the opposite). `previous` is the
+// couple the contact applied last step, already part of the torques w_free was predicted
+// with: the contact adds what stops the relative rotation left, -C d / reach (warm start: in
+// a resting packing the couples settle on the ones that balance the other torques, instead of
+// each step starting from zero and leaving a creep). If the sum exceeds C the contact rolls,
+// with LIGGGHTS' cdt couple.
+inline Vec3 cdt_pair_torque(const Vec3& previous, const Vec3& w_free_i, const Vec3& w_free_j,
+                            double capacity_i, double capacity_j, double inv_inertia_i,
+                            double inv_inertia_j, double capacity, const Vec3& w_rel, double dt) {
   const Vec3 d = w_free_i - w_free_j;
   const double reach = dt * (capacity_i * inv_inertia_i + capacity_j * inv_inertia_j);
-  if (d.norm() <= reach) return -(capacity / reach) * d;
+  const Vec3 held = previous - (capacity / reach) * d;
+  if (held.squaredNorm() <= capacity * capacity) return held;
   return rolling_cdt_torque(w_rel, capacity);
 }
 
