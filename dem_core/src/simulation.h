@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "air_drag.h"
+#include "checks.h"
 #include "contact_law.h"
 #include "insertion.h"
 #include "kinematics.h"
@@ -103,7 +104,11 @@ class Simulation {
   // new_index maps old particle indices to new ones (-1: removed).
   bool remove_sunk_particles(std::vector<int>& new_index);
   // finite, not faster than max_speed, and inside the domain along every non-periodic axis
-  bool healthy(const Vec3& x, const Vec3& v) const;
+  bool healthy(const Vec3& x, const Vec3& v) const {  // inline: the drift scan's inner loop
+    bool ok = finite3(x) && finite3(v) && v.squaredNorm() <= max_speed_ * max_speed_;
+    for (int k = 0; k < 3; ++k) ok &= periodic_[k] || (x[k] >= lo_[k] && x[k] <= hi_[k]);
+    return ok;
+  }
   int64_t first_unhealthy() const;  // the lowest-id particle that is not healthy, or -1
   [[noreturn]] void report_unhealthy(int64_t i) const;  // throws the error that says why
   void compute_forces();
@@ -182,13 +187,10 @@ class Simulation {
   // these, not its cell's bin, so particles a layer above a floor test nothing.
   std::vector<int> wall_start_, wall_items_;
   std::vector<std::vector<int>> wall_items_by_thread_;
-  struct MeshBox {                         // a moving mesh's bounding box at the last build
-    Vec3 lo, hi;
-    size_t first, last;                    // its triangles in moving_corners_
-  };
   std::vector<std::array<Vec3, 3>> moving_corners_;  // moving triangles at the last build
-  std::vector<int> moving_ids_;            // ... their global triangle ids
-  std::vector<MeshBox> moving_boxes_;
+  std::vector<int> moving_ids_;            // ... their global triangle ids, from first_moving_id_
+  int first_moving_id_ = 0;
+  CellIndex moving_bins_;                  // ... by occupied cell
   std::vector<int> planes_;
   std::vector<uint32_t> near_planes_;      // per particle: bit k set if plane k may touch it
   std::vector<Vec3Array> mesh_at_build_;
