@@ -11,7 +11,7 @@ from afrlift.elevator.material import MaterialConfig
 from afrlift.elevator.psd import PSD
 from afrlift.elevator.scene_config import SceneConfig
 
-CODE_VERSION = "elevator-2"
+CODE_VERSION = "elevator-3"
 """Bump when a change to the scene, the measurement or the DEM changes what a request yields."""
 
 
