@@ -227,6 +227,12 @@ def build_plan(c: dict, base_dir: str | pathlib.Path = ".") -> Plan:
            "fill.sampled_contexts", c["fill"]["sampled_contexts"], "integer in [0, 100000]")
     _check(isinstance(c["fill"]["workers"], int) and 1 <= c["fill"]["workers"] <= 1024,
            "fill.workers", c["fill"]["workers"], "integer in [1, 1024]")
+    _check(c["fill"]["backend"] in ("local", "ray"), "fill.backend", c["fill"]["backend"], "'local' or 'ray'")
+    _check(isinstance(c["fill"]["ray_max_retries"], int) and 0 <= c["fill"]["ray_max_retries"] <= 100,
+           "fill.ray_max_retries", c["fill"]["ray_max_retries"], "integer in [0, 100]")
+    if c["fill"]["backend"] == "ray" and "fill" in stages:
+        from afrlift.elevator.ray_runner import ray_available
+        _check(ray_available(), "fill.backend", "ray", "'local' (Ray is not installed: pip install 'afrlift[ray]')")
 
     def path(p: str) -> pathlib.Path:
         q = pathlib.Path(p)

@@ -176,7 +176,18 @@ class FillSchema:
     """Outcome-store fill before training: every (context, speed) a later stage will need."""
 
     workers: int = 2
-    """Processes simulating at once (one DEM thread each)."""
+    """Processes simulating at once (one DEM thread each); with ``backend=ray`` and an empty
+    ``ray_address``, the CPUs of the local Ray instance (times ``dem.threads``)."""
+    backend: str = "local"
+    """'local': a process pool on this machine; 'ray': one Ray task per record asking for
+    ``dem.threads`` CPUs, records returned to this process, which writes the store
+    (``pip install afrlift[ray]``)."""
+    ray_address: str = ""
+    """backend=ray: 'auto' (the cluster of this node), a head's host:port or ray://host:port,
+    or '' to start a Ray instance on this machine."""
+    ray_max_retries: int = 3
+    """backend=ray: times Ray runs a record's task again after its worker, its node or the
+    simulation failed."""
     train_grid: bool = True
     """Fill every speed of the env grid for each discrete training context."""
     eval_sweeps: bool = True

@@ -174,7 +174,9 @@ def stage_fill(rc: RunContext) -> dict:
     walls = []
     if missing:
         workers = min(p.fill["workers"], len(missing))
-        if workers == 1:
+        if p.fill["backend"] == "ray":
+            walls = _fill_on_ray(rc, missing)
+        elif workers == 1:
             for ctx, v in _tqdm(missing, p, desc="fill outcome store", unit="record"):
                 walls.append(_measure_one(rc.measure, ctx, v)[1])
         else:
@@ -188,6 +190,23 @@ def stage_fill(rc: RunContext) -> dict:
            "record_wall_s_mean": float(np.mean(walls)) if walls else float("nan")}
     log.info("fill: done in %.1f s (%d simulated)", out["wall_s"], len(missing))
     return out
+
+
+def _fill_on_ray(rc: RunContext, missing: list[tuple[ElevatorContext, float]]) -> list[float]:
+    """Simulate ``missing`` as Ray tasks; this process writes each record as it comes back."""
+    from afrlift.elevator import OutcomeStore
+    from afrlift.elevator.ray_runner import MeasureOnNode, simulate_on_ray
+    p = rc.plan
+    store = OutcomeStore(rc.measure.store_root)
+    requests = [rc.measure.request(ctx, v) for ctx, v in missing]
+    runs = simulate_on_ray(requests, MeasureOnNode(str(store.fill_dir)), address=p.fill["ray_address"],
+                           cpus_per_task=p.dem.threads, max_retries=p.fill["ray_max_retries"],
+                           num_cpus=p.fill["workers"] * p.dem.threads)
+    walls = []
+    for req, record in _tqdm(runs, p, total=len(requests), desc="fill outcome store", unit="record"):
+        store.put_new(req, record)
+        walls.append(record.wall_seconds)
+    return walls
 
 
 # ---- dataset ------------------------------------------------------------------------------
