@@ -30,7 +30,8 @@ def _compose(experiment: str, overrides: list[str]):
     from orchestrator.build import build_plan
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
         cfg = compose(config_name="config", overrides=[f"+experiment={experiment}", *overrides])
-    return build_plan(cfg, base_dir=ROOT)
+    from omegaconf import OmegaConf
+    return build_plan(OmegaConf.to_container(cfg, resolve=True), base_dir=ROOT)
 
 
 def _settle_fills(req, fills) -> int:
