@@ -7,7 +7,9 @@ size: one training step (forward, BCE, backward, Adam) and one inference pass pe
 The images are random (the cost of a dense convolutional network does not depend on the pixel
 values). The first step is a warm-up and not counted. Prints CPU seconds (this process, all
 threads) and wall seconds per image, and from them a training epoch of ``--train-images`` plus
-a test pass of ``--test-images`` (scale=full: 3380 and 820, Table 1). The last line is JSON.
+a test pass of ``--test-images`` (scale=full: 3380 and 820, Table 1), and the forward pass's
+floating-point operations per image (``torch.utils.flop_counter``; a training step is about
+three times that). The last line is JSON.
 """
 from __future__ import annotations
 
@@ -68,11 +70,15 @@ def main(argv=None) -> None:
     infer_cpu = (time.process_time() - c0) / (a.steps * a.batch)
     infer_wall = (time.perf_counter() - t0) / (a.steps * a.batch)
     epoch_cpu = train_cpu * a.train_images + infer_cpu * a.test_images
+    from torch.utils.flop_counter import FlopCounterMode
+    with torch.no_grad(), FlopCounterMode(display=False) as flops:
+        model(x[:1])
+    forward_gflop = flops.get_total_flops() / 1e9
     row = {"parameters": params, "image": [a.height, a.image_width], "batch": a.batch,
            "threads": a.threads, "train_cpu_s_per_image": round(train_cpu, 3),
            "train_wall_s_per_image": round(train_wall, 3),
            "infer_cpu_s_per_image": round(infer_cpu, 3), "infer_wall_s_per_image": round(infer_wall, 3),
-           "epoch_cpu_s": round(epoch_cpu, 1), "train_images": a.train_images,
+           "epoch_cpu_s": round(epoch_cpu, 1), "forward_gflop_per_image": round(forward_gflop, 1), "train_images": a.train_images,
            "test_images": a.test_images, "load_1min": round(os.getloadavg()[0], 2)}
     print(f"UNET width {a.width} ({params:,} parameters), {a.height} x {a.image_width}, batch "
           f"{a.batch}, {a.threads} threads: train {train_cpu:.2f} CPU-s/image, inference "
