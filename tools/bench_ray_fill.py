@@ -10,8 +10,10 @@ running ``OutcomeStore.get_or_run``, as ``fill.workers``; Ray: a local instance 
 CPUs, one task per record, the driver writing the store, as ``fill.backend=ray``). The two
 alternate, ``--repeat`` times. Each line gives the wall seconds from the pool's (or Ray's)
 start to the last record stored, records per second, and the 1-minute load average; Ray's
-also without its start-up (``ray.init``, paid once per fill). The last line is JSON with the
-medians and the ratio Ray / local of records per second.
+also without its start-up (``ray.init``, paid once per fill); and the CPU seconds of the whole
+process tree (driver, pool workers; Ray's GCS, raylet and workers) with records per CPU
+second, the figure that a loaded machine does not distort: on two free cores the wall time is
+about that CPU time over two. The last line is JSON with the medians and the ratios Ray / local.
 """
 from __future__ import annotations
 
@@ -70,12 +72,39 @@ def _fresh_store(base: pathlib.Path, name: str, fills: pathlib.Path) -> pathlib.
     return root
 
 
+def _children_cpu() -> float:
+    """CPU seconds (user + system) of every live descendant of this process (pool workers;
+    Ray's GCS, raylet and workers, which a local ``ray.init`` starts as descendants), read from
+    /proc (Linux)."""
+    tick = os.sysconf("SC_CLK_TCK")
+    parent, cpu = {}, {}
+    for d in pathlib.Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            fields = (d / "stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        parent[int(d.name)] = int(fields[1])
+        cpu[int(d.name)] = (int(fields[11]) + int(fields[12])) / tick
+    me, total = os.getpid(), 0.0
+    for pid in cpu:
+        p = parent.get(pid)
+        while p and p != me:
+            p = parent.get(p)
+        if p == me:
+            total += cpu[pid]
+    return total
+
+
 def run_local(requests, root: pathlib.Path, workers: int) -> dict:
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
         list(pool.map(_get_or_run, [str(root)] * len(requests), requests))
+        cpu = time.process_time() - c0 + _children_cpu()
     wall = time.perf_counter() - t0
-    return {"backend": "local", "wall_s": round(wall, 2), "records_per_s": len(requests) / wall}
+    return {"backend": "local", "wall_s": round(wall, 2), "records_per_s": len(requests) / wall,
+            "cpu_s": round(cpu, 2), "records_per_cpu_s": len(requests) / cpu}
 
 
 def run_ray(requests, root: pathlib.Path, workers: int) -> dict:
@@ -83,7 +112,7 @@ def run_ray(requests, root: pathlib.Path, workers: int) -> dict:
     from afrlift.elevator import OutcomeStore
     from afrlift.elevator.ray_runner import MeasureOnNode, connect, simulate_on_ray
     store = OutcomeStore(root)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     connect("", num_cpus=workers)
     t1 = time.perf_counter()
     try:
@@ -92,9 +121,11 @@ def run_ray(requests, root: pathlib.Path, workers: int) -> dict:
             store.put_new(req, record)
     finally:
         t2 = time.perf_counter()
+        cpu = time.process_time() - c0 + _children_cpu()
         ray.shutdown()
     wall = t2 - t0
     return {"backend": "ray", "wall_s": round(wall, 2), "records_per_s": len(requests) / wall,
+            "cpu_s": round(cpu, 2), "records_per_cpu_s": len(requests) / cpu,
             "init_s": round(t1 - t0, 2), "records_per_s_after_init": len(requests) / (t2 - t1)}
 
 
@@ -127,11 +158,14 @@ def main(argv=None) -> None:
     med = {b: statistics.median(r["records_per_s"] for r in rows if r["backend"] == b)
            for b in ("local", "ray")}
     after = statistics.median(r["records_per_s_after_init"] for r in rows if r["backend"] == "ray")
+    per_cpu = {b: statistics.median(r["records_per_cpu_s"] for r in rows if r["backend"] == b)
+               for b in ("local", "ray")}
     print(json.dumps({"records": len(requests), "workers": a.workers, "repeat": a.repeat,
                       "local_records_per_s": round(med["local"], 4),
                       "ray_records_per_s": round(med["ray"], 4),
                       "ray_over_local": round(med["ray"] / med["local"], 3),
-                      "ray_over_local_after_init": round(after / med["local"], 3)}))
+                      "ray_over_local_after_init": round(after / med["local"], 3),
+                      "ray_over_local_per_cpu_s": round(per_cpu["ray"] / per_cpu["local"], 3)}))
     if a.workdir is None:
         shutil.rmtree(base, ignore_errors=True)
 

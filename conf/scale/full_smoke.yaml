@@ -4,8 +4,9 @@
 # the whole 0.30 m bucket width with front and back walls; frames at scale=full's pixel count
 # (288 x 544) rendered, trained and segmented whole (no crops); the full UNET (width 64,
 # 31 037 633 parameters) with the article's median filter; 10 A3C worker processes.
-# Tiny counts: one bucket per record and a 0.5 m/s speed grid over 1.0-2.0 m/s (three
-# records), a few images, one epoch, one episode per A3C process, one evaluation scenario.
+# Tiny counts: one bucket per record and a two-speed grid, 1.5 and 2.0 m/s (two records: the
+# fast end, where a full-mode record is cheapest), a few images, one epoch, one episode per A3C
+# process, one evaluation scenario.
 #   python -m orchestrator +experiment=wood scale=full_smoke
 defaults:
   - override /scene: elevator_full_width
@@ -24,9 +25,9 @@ vision:
   train: {epochs: 1, num_threads: 2, batch_size: 2, time_limit_s: 0.0, patience: 10}
 rl:
   a3c: {processes: 10, episodes_per_process: 1}
-  env: {speed_min: 1.0, speed_max: 2.0, speed_grid: 0.5, actions: [-0.5, 0.0, 0.5]}
+  env: {speed_min: 1.5, speed_max: 2.0, speed_grid: 0.5, actions: [-0.5, 0.0, 0.5]}
 reward:
-  speed_min: 1.0
+  speed_min: 1.5
   speed_max: 2.0
 evaluation:
   table4: false

@@ -15,7 +15,7 @@ import yaml
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
-@pytest.mark.slow   # minutes of two cores: three full-width full-mode records, a 31 M UNET epoch
+@pytest.mark.slow   # minutes of two cores: two full-width full-mode records, a 31 M UNET epoch
 def test_full_smoke_runs_every_full_size_path_end_to_end(tmp_path):
     out = tmp_path / "out"
     env = dict(os.environ, AFRLIFT_CACHE=str(tmp_path / "cache"))
@@ -29,6 +29,6 @@ def test_full_smoke_runs_every_full_size_path_end_to_end(tmp_path):
     assert cfg["rl"]["a3c"]["processes"] == 10
     metrics = json.loads((out / "metrics.json").read_text())
     st = metrics["stages"]
-    assert st["fill"]["simulated"] == 3
+    assert st["fill"]["simulated"] == 2
     assert set(st) >= {"fill", "dataset", "segmenter", "a3c", "evaluate", "report"}
     assert (out / "report.html").stat().st_size > 0
