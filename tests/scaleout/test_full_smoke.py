@@ -23,12 +23,16 @@ def test_full_smoke_runs_every_full_size_path_end_to_end(tmp_path):
                            "scale=full_smoke", "progress=false", f"hydra.run.dir={out}"],
                           cwd=ROOT, env=env, capture_output=True, text=True, timeout=3600)
     assert proc.returncode == 0, proc.stderr[-4000:]
+    _check_outputs(out)
+
+
+def _check_outputs(out: pathlib.Path) -> None:
     cfg = yaml.safe_load((out / "config_resolved.yaml").read_text())
     assert cfg["scene"]["mode"] == "full" and cfg["scene"]["slice"] is False
     assert (cfg["vision"]["data"]["width"], cfg["vision"]["data"]["height"]) == (288, 544)
     assert cfg["rl"]["a3c"]["processes"] == 10
-    metrics = json.loads((out / "metrics.json").read_text())
-    st = metrics["stages"]
+    st = json.loads((out / "metrics.json").read_text())["stages"]
+    assert set(st) >= {"fill", "dataset", "segmenter", "a3c", "evaluate"}
     assert st["fill"]["simulated"] == 2
-    assert set(st) >= {"fill", "dataset", "segmenter", "a3c", "evaluate", "report"}
+    assert st["segmenter"]["n_parameters"] == 31_037_633 and st["segmenter"]["epochs_run"] == 1
     assert (out / "report.html").stat().st_size > 0
