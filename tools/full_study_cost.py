@@ -2,7 +2,7 @@
 on 2 cores, 10 cores, a Ray cluster of several nodes, and with one GPU for the segmenter.
 
     PYTHONPATH=python python tools/full_study_cost.py \\
-        --record-cpu-s 82.7 42.6 --unet-train-cpu-s 11.07 --unet-infer-cpu-s 3.03
+        --record-cpu-s 243.7 82.7 42.6 26.9 --unet-train-cpu-s 11.07 --unet-infer-cpu-s 3.03
 
 The work is counted from the composed plan (``+experiment=wood scale=full`` unless
 ``--overrides`` says otherwise): the fill stage's records (training contexts and evaluation
