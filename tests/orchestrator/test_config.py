@@ -131,7 +131,7 @@ def test_wrong_type_fails_at_composition_naming_key_and_value():
     ("vision.data.height=208", ["vision.data.width/height", "(160, 208)", "square pixels"]),
     ("vision.mask_source=camera", ["vision.mask_source", "camera", "segmenter"]),
     ("vision.unet_widths=[8,0]", ["vision.unet_widths", "[8, 0]", "channel counts"]),
-    ("fill.backend=slurm", ["fill.backend", "slurm", "processes"]),
+    ("fill.backend=slurm", ["fill.backend", "slurm", "local"]),
 ])
 def test_out_of_range_value_fails_before_any_stage_naming_key_value_and_range(override, words, tmp_path):
     with pytest.raises(ConfigError) as exc:

@@ -137,6 +137,6 @@ def test_a_rejected_value_names_owner_key_value_and_range():
         SweepConfig(speeds=(1.0, 9.0))
     with pytest.raises(ValueError):                  # an InvalidValue is a ValueError
         FillConfig(workers=0)
-    with pytest.raises(InvalidValue, match=r"'FillConfig.backend' = 'slurm'.*processes"):
+    with pytest.raises(InvalidValue, match=r"'FillConfig.backend' = 'slurm'.*local"):
         FillConfig(backend="slurm")
     assert np.isnan(fill.FillResult(1, 1, 0, 0.0, float("nan")).record_wall_s_mean)

@@ -8,6 +8,12 @@ reader never sees half a record. Each record stores the key it was made for, and
 served only for that key: one that is unreadable, or was copied onto another key's file, is
 moved aside (``<key>.npz.corrupt-<n>``, logged) and measured again.
 
+Drivers that simulate elsewhere (``fill.backend=ray``) write with ``put_new``, under the same
+lock, keeping a record already stored: two of them filling one store leave it as consistent as
+processes do. Files and folders get the permissions the umask allows, so a group sharing the
+store (umask 002) can read and add to it; on a shared file system ``flock`` needs locking
+support there (NFSv4 and Lustre with ``flock`` mounted provide it).
+
 A worker process whose parent dies (:mod:`afrlift._parent_watch`) finishes the measurement in
 hand and stores it before it exits.
 """
@@ -87,6 +93,20 @@ class OutcomeStore:
                 return record
             with task():               # a worker whose parent died still stores this record
                 return self.put(request, self._run(request))
+
+    def put_new(self, request: MeasurementRequest, record: RunRecord) -> RunRecord:
+        """Store ``record`` for ``request`` unless a valid record is stored already, and return
+        the stored one: the first writer wins, so a record, once readable, never changes.
+
+        For drivers that simulate elsewhere (Ray tasks) and write here: two drivers filling
+        the same store may both simulate a request, but they take the key's lock to write, and
+        the second keeps the first one's record."""
+        key = request.key()
+        with file_lock(self.root / "locks" / f"{key}.lock"):
+            stored = self._read(key)
+            if stored is not None:
+                return stored
+            return self.put(request, record)
 
     def _run(self, request: MeasurementRequest) -> RunRecord:
         self.runs += 1

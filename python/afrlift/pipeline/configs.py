@@ -159,7 +159,7 @@ class VisionConfig:
                         f"multiples of the UNET's stride {stride} (patch size x 2**depth)")
 
 
-FILL_BACKENDS = ("processes",)
+FILL_BACKENDS = ("local", "ray")
 """Executors of the fill (``afrlift.pipeline.fill.EXECUTORS`` has one per name)."""
 
 
@@ -169,8 +169,15 @@ class FillConfig:
 
     workers: int = 2
     """Processes simulating at once (one DEM thread each)."""
-    backend: str = "processes"
-    """Where the records are simulated: 'processes' (a local process pool of ``workers``)."""
+    backend: str = "local"
+    """Where the records are simulated: 'local' (a process pool of ``workers`` on this machine)
+    or 'ray' (one Ray task per record asking for ``dem.threads`` CPUs; the records come back to
+    this process, which writes the store, so the store needs no shared file system)."""
+    ray_address: str = ""
+    """With backend 'ray': 'auto' (the cluster this machine belongs to), a head's address
+    (``host:port`` or ``ray://host:port``), or empty to start a Ray on this machine."""
+    ray_max_retries: int = 3
+    """With backend 'ray': retries of a task whose worker or node died, or that raised."""
     train_grid: bool = True
     """Fill every speed of the env grid for each discrete training context."""
     eval_sweeps: bool = True
@@ -184,6 +191,14 @@ class FillConfig:
         o = "FillConfig"
         require(is_int(self.workers, 1, 1024), o, "workers", self.workers, "integer in [1, 1024]")
         require(self.backend in FILL_BACKENDS, o, "backend", self.backend, f"one of {list(FILL_BACKENDS)}")
+        require(isinstance(self.ray_address, str), o, "ray_address", self.ray_address,
+                "'auto', a head's address or '' (a Ray on this machine)")
+        require(is_int(self.ray_max_retries, 0, 100), o, "ray_max_retries", self.ray_max_retries,
+                "integer in [0, 100]")
+        if self.backend == "ray":
+            from afrlift.elevator.ray_runner import ray_available
+            require(ray_available(), o, "backend", self.backend,
+                    "'local' unless Ray is installed (pip install 'afrlift[ray]')")
         require(is_int(self.sampled_contexts, 0, 10**5), o, "sampled_contexts", self.sampled_contexts,
                 "integer in [0, 100000]")
 

@@ -30,8 +30,9 @@ from afrlift.pipeline.results import StageResult
 NAME = "fill"
 log = logging.getLogger("afrlift.pipeline")
 
-Executor = Callable[[Sequence[MeasurementRequest], str, int, bool],
+Executor = Callable[[Sequence[MeasurementRequest], str, FillConfig, bool],
                     Iterable[tuple[MeasurementRequest, RunRecord]]]
+"""``execute(requests, store_root, config, progress)`` yields each request with its record."""
 
 
 @dataclass(frozen=True)
@@ -61,10 +62,10 @@ def _measure_in_store(request: MeasurementRequest, store_root: str) -> tuple[Mea
                            f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}") from None
 
 
-def execute_in_processes(requests: Sequence[MeasurementRequest], store_root: str, workers: int,
+def execute_in_processes(requests: Sequence[MeasurementRequest], store_root: str, config: FillConfig,
                          progress: bool = False) -> Iterator[tuple[MeasurementRequest, RunRecord]]:
-    """Measure ``requests`` in ``workers`` spawned processes (in this one when 1)."""
-    workers = min(workers, len(requests))
+    """Measure ``requests`` in ``config.workers`` spawned processes (in this one when 1)."""
+    workers = min(config.workers, len(requests))
     if workers <= 1:
         for r in bar(requests, progress, desc="fill outcome store", unit="record"):
             yield _measure_in_store(r, store_root)
@@ -77,7 +78,19 @@ def execute_in_processes(requests: Sequence[MeasurementRequest], store_root: str
             yield f.result()
 
 
-EXECUTORS: dict[str, Executor] = {"processes": execute_in_processes}
+def execute_on_ray(requests: Sequence[MeasurementRequest], store_root: str, config: FillConfig,
+                   progress: bool = False) -> Iterator[tuple[MeasurementRequest, RunRecord]]:
+    """Measure ``requests`` as Ray tasks (``afrlift.elevator.ray_runner``), one per record,
+    each asking for its ``dem.threads`` CPUs; a local Ray gets ``workers`` x threads CPUs."""
+    from afrlift.elevator.ray_runner import MeasureOnNode, simulate_on_ray
+    threads = max(r.dem.threads for r in requests)
+    runs = simulate_on_ray(list(requests), MeasureOnNode(str(OutcomeStore(store_root).fill_dir)),
+                           address=config.ray_address, cpus_per_task=threads,
+                           max_retries=config.ray_max_retries, num_cpus=config.workers * threads)
+    yield from bar(runs, progress, total=len(requests), desc="fill outcome store (ray)", unit="record")
+
+
+EXECUTORS: dict[str, Executor] = {"local": execute_in_processes, "ray": execute_on_ray}
 """Executors by ``fill.backend`` name (afrlift.pipeline.configs.FILL_BACKENDS)."""
 
 
@@ -94,9 +107,8 @@ def run(inputs: FillInputs, config: FillConfig, cache: Cache, execute: Executor 
     t0 = time.perf_counter()
     walls = []
     if missing:
-        for request, record in execute(missing, str(cache.store_root), config.workers, inputs.progress):
-            if request not in store:
-                store.put(request, record)
+        for request, record in execute(missing, str(cache.store_root), config, inputs.progress):
+            store.put_new(request, record)     # the first writer wins: a stored record never changes
             walls.append(record.wall_seconds)
     out = FillResult(states=len(unique), cached=len(unique) - len(missing), simulated=len(missing),
                      wall_s=time.perf_counter() - t0,
@@ -113,9 +125,12 @@ def inputs_for(plan: Plan, done: dict) -> tuple[FillInputs, FillConfig]:
     """Every state the plan's later stages read: the training grid, the evaluation sweeps,
     the Appendix A speeds."""
     states = []
-    if plan.fill.train_grid and ({"dataset", "segmenter", "a3c", "evaluate"} & set(plan.stages)):
+    later = set(plan.stages) - {"fill", "report"}
+    if not later:          # stages=[fill]: pre-fill the store for the experiment's training and evaluation
+        later = {"dataset", "segmenter", "a3c", "evaluate"}
+    if plan.fill.train_grid and ({"dataset", "segmenter", "a3c", "evaluate"} & later):
         states += train_states(plan)
-    if plan.fill.eval_sweeps and "evaluate" in plan.stages:
+    if plan.fill.eval_sweeps and "evaluate" in later:
         for s in plan.scenarios:
             states += [(s.context, float(v)) for v in baseline_grid(plan, s.context)]
     if "sweep" in plan.stages:
