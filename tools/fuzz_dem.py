@@ -66,7 +66,7 @@ class Gen:
         if not self.bad():
             return good
         return self.pick([-1, 0, 2 ** 31, 2 ** 63, -2 ** 40, True, 1.5, math.nan, None,
-                          np.int64(good), np.uint8(good), "0", good + 1000])
+                          np.int64(good), np.uint8(good % 256), "0", good + 1000])
 
     def vec3(self, good):
         import numpy as np
@@ -231,6 +231,9 @@ class Case:
                                [Line((0, 0), (0, 0))], [Arc((0, 0), r, 0.0, math.nan)], ["x"]])
             ok, belt = self.attempt("add_belt", lambda: sim.add_belt(
                 BeltPath(segs), speed=g.real(1.0), acceleration=g.real(1.0)))
+            s_arg = rng.normal(size=int(rng.integers(0, 5))) if not g.bad() else \
+                g.pick([math.nan, -math.inf, 1e300, [[0.1, 0.2]], "x", None, [0.1, math.nan]])
+            self.attempt("belt_path_frames", lambda: BeltPath(segs).frames(s_arg))
         for mesh in meshes:
             kind = rng.integers(4)
             if kind == 0:
@@ -243,6 +246,7 @@ class Case:
             else:
                 motion = lambda: None  # noqa: E731
             self.attempt("set_motion", lambda: sim.set_motion(g.integer(mesh), motion()))
+            self.attempt("belt_frame_of_mesh", lambda: sim.belt_frame_of_mesh(g.integer(mesh)))
         if rng.random() < 0.3:
             self.attempt("add_sink", lambda: sim.add_sink(g.vec3(lo), g.vec3(lo + 0.1 * span)))
         # particles
@@ -258,7 +262,10 @@ class Case:
             warnings.simplefilter("ignore")  # the shortfall warning is the expected answer
             for _ in range(int(rng.integers(0, 3))):
                 box_lo = lo + span * rng.random(3) * 0.5
-                box_hi = box_lo + span * 0.5 * rng.random(3)
+                # edges of at most 20 radii: a full box holds a few thousand particles, so a
+                # hostile count ends at the full box in about a second (a box of 50 litres of
+                # 2.5 mm spheres is a legitimate fill of minutes, not a hang)
+                box_hi = box_lo + np.minimum(span * 0.5 * rng.random(3), 20 * r_good)
                 radii = [r_good, 0.5 * r_good] if rng.random() < 0.5 else [r_good]
                 fr = [0.5, 0.5] if len(radii) == 2 else [1.0]
                 amount = {"count": g.integer(int(rng.integers(1, 50)))} if rng.random() < 0.5 else \
@@ -328,14 +335,17 @@ def worker(seed: int, first: int, last: int) -> None:
         for i in range(first, last):
             print(f"BEGIN {i}", flush=True)
             case = Case(seed, i, tmp)
+            cpu = time.process_time()
             case.run()
             print("END " + json.dumps({"case": i, "calls": dict(case.calls),
-                                       "findings": case.findings}), flush=True)
+                                       "findings": case.findings,
+                                       "cpu_s": round(time.process_time() - cpu, 3)}), flush=True)
 
 
 # ---- the watching parent ------------------------------------------------------------------------
 def fuzz(seed: int, cases: int, first: int, case_timeout: float) -> dict:
     calls = collections.Counter()
+    cpu: dict[int, float] = {}
     findings: list[dict] = []
     done = 0
     i = first
@@ -357,6 +367,7 @@ def fuzz(seed: int, cases: int, first: int, case_timeout: float) -> dict:
                 elif line.startswith("END "):
                     res = json.loads(line[4:])
                     calls.update(res["calls"])
+                    cpu[res["case"]] = res["cpu_s"]
                     for f in res["findings"]:
                         findings.append({"case": res["case"], **f})
                     done += 1
@@ -386,7 +397,9 @@ def fuzz(seed: int, cases: int, first: int, case_timeout: float) -> dict:
     return {"seed": seed, "first": first, "cases": done,
             "findings_by_kind": {k: kinds.get(k, 0) for k in ("signal", "hang", "nan", "crash",
                                                                "unexpected")},
-            "findings": findings, "calls": dict(sorted(calls.items()))}
+            "findings": findings, "cpu_s": round(sum(cpu.values()), 2),
+            "slowest_cases_cpu_s": dict(sorted(cpu.items(), key=lambda kv: -kv[1])[:5]),
+            "calls": dict(sorted(calls.items()))}
 
 
 def main(argv=None) -> int:
