@@ -328,12 +328,17 @@ class Case:
             self.check_state(sim, "step_in_thread")
 
 
-def worker(seed: int, first: int, last: int) -> None:
+def worker(seed: int, first: int, last: int, self_test: str = "") -> None:
     import faulthandler
     faulthandler.enable(all_threads=True)
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(first, last):
             print(f"BEGIN {i}", flush=True)
+            if self_test and i == 0:  # checks the watcher: case 0 dies or never ends
+                if self_test == "signal":
+                    import signal
+                    os.kill(os.getpid(), signal.SIGSEGV)
+                time.sleep(3600)
             case = Case(seed, i, tmp)
             cpu = time.process_time()
             case.run()
@@ -343,7 +348,7 @@ def worker(seed: int, first: int, last: int) -> None:
 
 
 # ---- the watching parent ------------------------------------------------------------------------
-def fuzz(seed: int, cases: int, first: int, case_timeout: float) -> dict:
+def fuzz(seed: int, cases: int, first: int, case_timeout: float, self_test: str = "") -> dict:
     calls = collections.Counter()
     cpu: dict[int, float] = {}
     findings: list[dict] = []
@@ -353,7 +358,8 @@ def fuzz(seed: int, cases: int, first: int, case_timeout: float) -> dict:
     while i < end:
         err = tempfile.TemporaryFile(mode="w+")
         proc = subprocess.Popen([sys.executable, __file__, "--worker", "--seed", str(seed),
-                                 "--first", str(i), "--cases", str(end - i)],
+                                 "--first", str(i), "--cases", str(end - i)]
+                                + (["--self-test", self_test] if self_test else []),
                                 stdout=subprocess.PIPE, stderr=err, text=True, bufsize=1)
         current, started = None, time.monotonic()
         while True:
@@ -412,10 +418,13 @@ def main(argv=None) -> int:
     ap.add_argument("--out", help="write the JSON summary here as well")
     ap.add_argument("--replay", action="store_true",
                     help="run the cases in this process, printing every refusal")
+    ap.add_argument("--self-test", choices=("signal", "hang"), default="",
+                    help="make case 0 die by SIGSEGV or hang, to check that the watcher "
+                         "reports it and goes on")
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.worker:
-        worker(args.seed, args.first, args.first + args.cases)
+        worker(args.seed, args.first, args.first + args.cases, args.self_test)
         return 0
     if args.replay:
         with tempfile.TemporaryDirectory() as tmp:
@@ -426,7 +435,7 @@ def main(argv=None) -> int:
                 case.run()
                 print(json.dumps({"case": i, "findings": case.findings}))
         return 0
-    summary = fuzz(args.seed, args.cases, args.first, args.case_timeout)
+    summary = fuzz(args.seed, args.cases, args.first, args.case_timeout, args.self_test)
     text = json.dumps(summary, indent=1)
     if args.out:
         pathlib.Path(args.out).write_text(text + "\n")
