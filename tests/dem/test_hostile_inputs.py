@@ -170,3 +170,21 @@ def test_ids_and_numbers_of_the_wrong_kind_are_refused_by_name(call, pattern):
 def test_periodic_that_is_not_three_flags_is_refused_by_name():
     with pytest.raises(ValueError, match=r"periodic must have 3 entries"):
         Simulation(dt=1e-5, periodic=5)
+
+
+@pytest.mark.parametrize("lo", [[True, False, True], np.zeros(3, dtype=bool)])
+def test_boolean_coordinates_are_refused_by_name(lo):
+    # (True, False, True) became the box corner (1, 0, 1): a box of a million spheres
+    sim, t = _box_sim()
+    with pytest.raises(ValueError, match=r"lo must be numbers, got booleans"):
+        sim.insert_box(lo, (0.1, 0.1, 0.1), [0.01], [1.0], t, count=1)
+    with pytest.raises(ValueError, match=r"x must be numbers, got booleans"):
+        sim.add_particles([[0.5, True, 0.5]], 0.01, t)
+    sim.close()
+
+
+@pytest.mark.parametrize("omega", [None, "1", True, math.nan])
+def test_rotation_rate_must_be_a_finite_number(omega):
+    from afrlift.dem import Rotation
+    with pytest.raises(ValueError, match=r"Rotation.omega must be a finite number"):
+        Rotation((0, 0, 0), (0, 0, 1), omega)

@@ -1,6 +1,8 @@
 """Prescribed rigid motions of wall meshes: translation, rotation, and riding on a belt."""
 from __future__ import annotations
 
+import math
+import numbers
 from dataclasses import dataclass
 from typing import Sequence, Union
 
@@ -8,7 +10,14 @@ import numpy as np
 
 
 def _vec3(value, name: str) -> np.ndarray:
-    a = np.asarray(value, dtype=float)
+    raw = np.asarray(value, dtype=object) if isinstance(value, (list, tuple)) else np.asarray(value)
+    if raw.dtype == bool or (raw.dtype == object and any(
+            isinstance(v, (bool, np.bool_)) for v in raw.ravel())):
+        raise ValueError(f"{name} must be 3 finite numbers, got booleans: {value!r}")
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be 3 finite numbers, got {value!r}") from None
     if a.shape != (3,) or not np.all(np.isfinite(a)):
         raise ValueError(f"{name} must be 3 finite numbers, got {value!r}")
     return a
@@ -38,8 +47,9 @@ class Rotation:
         if not np.linalg.norm(axis) > 0:
             raise ValueError("Rotation.axis must be non-zero")
         object.__setattr__(self, "axis", axis)
-        if not np.isfinite(self.omega):
-            raise ValueError(f"Rotation.omega must be finite, got {self.omega!r}")
+        if (isinstance(self.omega, (bool, np.bool_)) or not isinstance(self.omega, numbers.Real)
+                or not math.isfinite(self.omega)):
+            raise ValueError(f"Rotation.omega must be a finite number [rad/s], got {self.omega!r}")
 
 
 @dataclass(frozen=True)

@@ -81,7 +81,16 @@ _ERRORS = {lib.DEM_ERR_ARGUMENT: DemArgumentError, lib.DEM_ERR_BLOWUP: DemBlowUp
            lib.DEM_ERR_LOST: DemBlowUpError}
 
 
+def _no_bools(value, name: str) -> None:
+    """Booleans are no coordinates: [True, False, True] would silently become (1, 0, 1)."""
+    raw = np.asarray(value, dtype=object) if isinstance(value, (list, tuple)) else np.asarray(value)
+    if raw.dtype == bool or (raw.dtype == object and any(
+            isinstance(v, (bool, np.bool_)) for v in raw.ravel())):
+        raise ValueError(f"{name} must be numbers, got booleans: {value!r}")
+
+
 def _vec3(value, name: str) -> np.ndarray:
+    _no_bools(value, name)
     a = np.asarray(value, dtype=float)
     if a.shape != (3,):
         raise ValueError(f"{name} must have 3 components, got shape {a.shape}")
@@ -91,6 +100,7 @@ def _vec3(value, name: str) -> np.ndarray:
 
 
 def _rows3(value, name: str, n: Optional[int] = None) -> np.ndarray:
+    _no_bools(value, name)
     a = np.asarray(value, dtype=float)
     if a.ndim == 1 and a.shape[0] == 3 and n in (None, 1):
         a = a.reshape(1, 3)
