@@ -269,7 +269,8 @@ def _feed(sim, scene, req: MeasurementRequest, fed: dict, dt: float) -> None:
                        radii=list(req.psd.radii), fractions=list(req.psd.fractions),
                        material=scene.particle_type, mass=target - have,
                        mass_fractions=(req.psd.basis == "mass"), tag=0,
-                       seed=req.seed * 1000 + k + int(sim.time * 1000), v=(0.0, 0.0, speed))
+                       seed=req.seed * 1000 + k + int(sim.time * 1000), v=(0.0, 0.0, speed),
+                       shortfall="ignore")   # the feed tops a bucket up in batches: a full box is expected
         at = sim.extract_atoms()
         added = at["mass"][np.argsort(at["id"])][before:].sum() if sim.get_natoms() > before else 0.0
         fed[k] = have + float(added)
