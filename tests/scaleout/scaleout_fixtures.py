@@ -94,3 +94,18 @@ def ray_cluster():
     finally:
         ray.shutdown()
         cluster.shutdown()
+
+
+# ---- the orchestrator's fill on a tiny sweep ------------------------------------------------
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+SWEEP = ["+experiment=sweep", "progress=false", "stages=[fill,sweep]", "scene.buckets_measured=1",
+         "psd.fractions=[0.55,0.45,0.0]", "sweep.speeds=[1.0,1.5,2.0]", "dem.threads=1"]
+
+
+def compose_sweep(overrides):
+    """The real conf/ composed with ``overrides`` (Hydra's compose API)."""
+    from hydra import compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        return compose(config_name="config", overrides=list(overrides))

@@ -3,6 +3,7 @@ key for key and record for record; a node killed mid-fill loses nothing; an inte
 completes on a rerun; bad settings fail with the parameter named."""
 from __future__ import annotations
 
+import json
 import time
 
 import pytest
@@ -10,7 +11,11 @@ import pytest
 from afrlift.elevator import OutcomeStore
 from afrlift.elevator.ray_runner import MeasureOnNode, simulate_on_ray
 
-from scaleout_fixtures import assert_same_store, tiny_requests, ray_cluster, local_store  # noqa: F401 (fixtures)
+import orchestrator.schema  # noqa: F401  (registers config_schema)
+from orchestrator import run
+
+from scaleout_fixtures import (ROOT, SWEEP, assert_same_store, compose_sweep as _cfg,  # noqa: F401
+                               local_store, ray_cluster, tiny_requests)
 from scaleout_helpers import TracedMeasure, always_fails
 
 # The cluster tests are slow: a two-node cluster starts in ~10 s idle, ~40 s on a loaded box.
@@ -106,3 +111,18 @@ def test_a_failing_measurement_names_the_request_after_its_retries(ray_cluster, 
 def test_bad_settings_name_the_parameter(kw, match):
     with pytest.raises((TypeError, ValueError), match=match):
         list(simulate_on_ray(tiny_requests([1.0]), **kw))
+
+
+# ---- through the orchestrator ------------------------------------------------------------
+@slow
+def test_fill_backend_ray_fills_the_store_the_local_backend_fills(ray_cluster, tmp_path):
+    cluster, _ = ray_cluster
+    run(_cfg([*SWEEP, f"paths.cache_dir={tmp_path / 'local'}"]), out_dir=tmp_path / "out_local",
+        base_dir=ROOT)
+    run(_cfg([*SWEEP, f"paths.cache_dir={tmp_path / 'ray'}", "fill.backend=ray",
+              f"fill.ray_address={cluster.address}"]), out_dir=tmp_path / "out_ray", base_dir=ROOT)
+    m = json.loads((tmp_path / "out_ray" / "metrics.json").read_text())["stages"]["fill"]
+    assert m["simulated"] == 3 and m["cached"] == 0
+    assert_same_store(tmp_path / "local" / "outcomes", tmp_path / "ray" / "outcomes")
+
+
