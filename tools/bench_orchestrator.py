@@ -7,8 +7,8 @@
 
 Prints one markdown table (wall time of each run and of each stage, records simulated, DEM
 particle-steps and the throughput they imply, load average of the machine while it ran) that
-can be pasted into docs/orchestrator.md. Extra arguments after ``--`` are Hydra overrides.
-The issue's bounds: <= 15 min from an empty cache, <= 2 min cached, two CPU cores.
+can be pasted into docs/performance.md. Extra arguments after ``--`` are Hydra overrides.
+The targets: <= 15 min from an empty cache, <= 2 min cached, two CPU cores.
 """
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """Benchmark: the whole reward of one frame (outlier removal, windows, share, Eq. 1) on one core.
 
-Target (issue 5): at most 15 ms per frame at laptop resolution. The frame is a mask-like image:
+Target: at most 15 ms per frame at laptop resolution. The frame is a mask-like image:
 a thick discharge parabola across the window plus isolated speckle noise (what a segmenter's
 false positives look like), at the article's white-pixel density. Prints milliseconds per frame
 (median and 90th percentile over repeats) for several resolutions.

@@ -62,7 +62,7 @@ GRAVITY = 9.81
 # ---- settings ------------------------------------------------------------------------------
 @dataclasses.dataclass(frozen=True)
 class Mat:
-    """One material, the same in both codes (the issue's wood-like spheres)."""
+    """One material, the same in both codes (the comparison's wood-like spheres)."""
     young: float = 5e6
     poisson: float = 0.3
     density: float = 700.0

@@ -4,10 +4,9 @@ outcome store (what is missing is simulated and stored, as the fill would).
 
 Made to check which speeds an agent must pass on its way down into a success band: from a
 start above the band, an episode that ends at the first +2 can only get lower than
-(last failing speed - largest action) if every speed it may land on fails (docs/control.md,
-seventh session).
+(last failing speed - largest action) if every speed it may land on fails (docs/control.md).
 
-    AFRLIFT_CACHE=/work/runs/cache6 python tools/scenario_shares.py --experiment control \\
+    .venv/bin/python tools/scenario_shares.py --experiment control \\
         --scenarios table4_wood random_06 random_09 random_19 --speeds 1.30 1.35 1.40 1.45 1.50
 
 Extra arguments after ``--`` are Hydra overrides. Prints one markdown table; asserts nothing.

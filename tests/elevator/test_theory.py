@@ -1,4 +1,4 @@
-"""Pole theory and free flight: the numbers DESIGN.md quotes, and the first-release trend."""
+"""Pole theory and free flight: the numbers docs/design.md quotes, and the first-release trend."""
 import math
 
 import numpy as np

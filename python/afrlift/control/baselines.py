@@ -1,4 +1,4 @@
-"""Baselines beside the agent (issue 5): what a brute-force sweep and a direct 1-D search find.
+"""Baselines beside the agent: what a brute-force sweep and a direct 1-D search find.
 
 * :func:`brute_force_sweep` scores every speed of the grid: the true optimum of the simulation.
   The optimum is the speed of the highest outlet share m_o / m_i, the lowest such speed on ties
@@ -8,8 +8,7 @@
   speed values"). Beside it, ``lowest_success_speed`` is the lowest speed that reaches Eq. (1)'s
   success (m_o >= 0.95 m_i). That one cannot serve as the agent's target: an episode ends at its
   first success, so an agent coming down from above a success band stops within one action of
-  the band's top, whatever its policy, and a wood band here is 0.5 m/s wide (docs/control.md,
-  seventh session).
+  the band's top, whatever its policy, and a wood band here is 0.5 m/s wide (docs/control.md).
 * :func:`golden_section_search` finds the maximum of the outlet share (or the Eq. (1) reward) over
   the grid with a golden-section search on grid indices, assuming one peak, and stops at the
   first success when ``stop_at_success``.
