@@ -43,7 +43,7 @@ def test_frictionless_lip_release_is_earlier_than_with_friction():
 
 @pytest.mark.slow
 def test_dem_full_bucket_first_release_moves_earlier_with_speed_as_theory(tmp_path):
-    # Brim-full buckets of the default head (front plate 40 deg), wood, seeds 0-2. Measured
+    # Brim-full buckets of the default head (front plate 40 deg), wood, seeds 0-2. Measured:
     # the first 2 % leave at -49 / -55 / -59 deg (seed means at 1.5 / 1.75 /
     # 2.0 m/s; seeds within 6 deg, the frame spacing is 3.7 deg) and half the bucket at +76 /
     # +64 / +35 deg. Theory (material on the plate at the lip, wall friction 0.4): -11 / -31 /
