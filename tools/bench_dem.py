@@ -30,28 +30,12 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
 
 from afrlift.dem import Material, Simulation  # noqa: E402
+from dem_cases import BOX_LAYERS, BOX_RADIUS, BOX_SPACING, box_state  # noqa: E402,F401
 from afrlift.dem._library import lib  # noqa: E402
 
 GRAVITY = 9.81
-# The box of tools/compare_liggghts.py (its box_state and material, repeated here so that a
-# tool does not import another): spheres of radius BOX_RADIUS on a jittered lattice.
-BOX_RADIUS, BOX_SPACING, BOX_LAYERS = 0.005, 0.012, 20
+# The settling box of tools/dem_cases.py (shared with the other DEM tool).
 WOOD = Material(young=5e6, poisson=0.3, density=700.0, restitution=0.4, friction=0.5)
-
-
-def box_state(n: int, seed: int):
-    """A jittered lattice of n spheres (about BOX_LAYERS layers) in a square box, random
-    small velocities; returns (width, x (n,3), v (n,3)); the same as compare_liggghts'."""
-    side = math.ceil(math.sqrt(n / BOX_LAYERS))
-    width = side * BOX_SPACING
-    k = np.arange(n)
-    ix, iy, iz = k % side, (k // side) % side, k // (side * side)
-    x = np.stack([(ix + 0.5) * BOX_SPACING, (iy + 0.5) * BOX_SPACING,
-                  BOX_RADIUS + 0.001 + iz * BOX_SPACING], axis=1).astype(float)
-    rng = np.random.default_rng(seed)
-    x += rng.uniform(-0.0009, 0.0009, size=x.shape)
-    v = rng.uniform(-0.05, 0.05, size=x.shape)
-    return width, x, v
 
 
 def load() -> float:

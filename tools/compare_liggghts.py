@@ -54,6 +54,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
 
 from afrlift.dem import Material, Rotation, Simulation, Translation  # noqa: E402
+from dem_cases import BOX_LAYERS, BOX_RADIUS, BOX_SPACING, box_state  # noqa: E402,F401
 
 TEMPLATES = ROOT / "tools" / "liggghts"
 GRAVITY = 9.81
@@ -309,22 +310,6 @@ def case_wall_impact(workdir: pathlib.Path, a) -> Result:
 
 
 # ---- case b: pour/settle box -------------------------------------------------------------------
-BOX_RADIUS, BOX_SPACING, BOX_LAYERS = 0.005, 0.012, 20
-
-
-def box_state(n: int, seed: int):
-    """A jittered lattice of n spheres (about BOX_LAYERS layers) in a square box, random
-    small velocities; returns (width, x (n,3), v (n,3))."""
-    side = math.ceil(math.sqrt(n / BOX_LAYERS))
-    width = side * BOX_SPACING
-    k = np.arange(n)
-    ix, iy, iz = k % side, (k // side) % side, k // (side * side)
-    x = np.stack([(ix + 0.5) * BOX_SPACING, (iy + 0.5) * BOX_SPACING,
-                  BOX_RADIUS + 0.001 + iz * BOX_SPACING], axis=1).astype(float)
-    rng = np.random.default_rng(seed)
-    x += rng.uniform(-0.0009, 0.0009, size=x.shape)
-    v = rng.uniform(-0.05, 0.05, size=x.shape)
-    return width, x, v
 
 
 def write_data(path: pathlib.Path, x, v, r, density, lo, hi, omega=None) -> None:

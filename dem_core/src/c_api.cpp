@@ -150,9 +150,9 @@ const char* dem_last_error(const dem_sim* sim) {
 
 int dem_create(double dt, const double* gravity, const double* lo, const double* hi,
                const int* periodic, int threads, dem_sim** out) {
-  try {
+  if (out) *out = nullptr;
+  return handle_free([&] {
     need(out, "out");
-    *out = nullptr;
     std::array<bool, 3> per{false, false, false};
     if (periodic)
       for (int k = 0; k < 3; ++k) per[k] = periodic[k] != 0;
@@ -167,18 +167,7 @@ int dem_create(double dt, const double* gravity, const double* lo, const double*
     auto h = std::make_unique<dem_sim>();
     h->sim = std::make_unique<dem::Simulation>(dt, vec(gravity, "gravity"), lo3, hi3, per, threads);
     *out = h.release();
-    g_create_error.clear();
-    return DEM_OK;
-  } catch (const dem::Error& e) {
-    g_create_error = e.what();
-    return e.code();
-  } catch (const std::bad_alloc&) {
-    g_create_error = "out of memory";
-    return DEM_ERR_MEMORY;
-  } catch (const std::exception& e) {
-    g_create_error = std::string("internal error: ") + e.what();
-    return DEM_ERR_INTERNAL;
-  }
+  });
 }
 
 int dem_destroy(dem_sim* sim) {
