@@ -38,7 +38,7 @@ hydra:
   job:
     name: orchestrator
   run:
-    dir: outputs/${experiment_name}/${now:%Y-%m-%d_%H-%M-%S}
+    dir: outputs/${afrlift_folder:${experiment_name}}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:
-    dir: multirun/${experiment_name}/${now:%Y-%m-%d_%H-%M-%S}
+    dir: multirun/${afrlift_folder:${experiment_name}}/${now:%Y-%m-%d_%H-%M-%S}
     subdir: ${hydra.job.num}

@@ -44,3 +44,14 @@ def is_real(value: Any, lo: float, hi: float, *, lo_open: bool = False, hi_open:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         return False
     return (value > lo if lo_open else value >= lo) and (value < hi if hi_open else value <= hi)
+
+
+PATH_NAME_RULE = ("a name of letters, digits, '_', '-' and '.' that starts with a letter or digit "
+                  "(it becomes a folder name: no '/', no '..')")
+
+
+def is_path_name(value: Any) -> bool:
+    """True for a string that is safe as one folder name (:data:`PATH_NAME_RULE`)."""
+    import re
+    return isinstance(value, str) and re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,127}", value) is not None \
+        and ".." not in value

@@ -20,10 +20,12 @@ from dataclasses import MISSING, dataclass, field
 from typing import Any, Dict, List, Optional
 
 from hydra.core.config_store import ConfigStore
+from omegaconf import OmegaConf
 
 from afrlift.control.a3c_config import A3CConfig
 from afrlift.control.env import EnvConfig
 from afrlift.elevator import PSD, DemNumerics, Infeed, MaterialConfig, SceneConfig
+from afrlift.validation import PATH_NAME_RULE, is_path_name
 from afrlift.pipeline.configs import (ContextsConfig, DatasetConfig, EvaluationConfig, FillConfig,
                                       ModelSize, SweepConfig, VisionConfig)
 from afrlift.reward import RewardConfig
@@ -154,10 +156,21 @@ class Config:
     paths: PathsSchema = field(default_factory=PathsSchema)
 
 
+def folder_name(value: str) -> str:
+    """``${afrlift_folder:${experiment_name}}`` in hydra.run.dir / sweep.dir: the name, checked
+    before Hydra makes the run's folder, so that a name like ``../../x`` writes nothing."""
+    if not is_path_name(value):
+        raise ValueError(f"experiment_name = {value!r} is not allowed; allowed: {PATH_NAME_RULE}")
+    return value
+
+
 def register() -> None:
-    """Store the schema as ``config_schema`` (config.yaml lists it first in its defaults)."""
+    """Store the schema as ``config_schema`` (config.yaml lists it first in its defaults) and
+    the resolver that checks names which become folders."""
     cs = ConfigStore.instance()
     cs.store(name="config_schema", node=Config)
+    if not OmegaConf.has_resolver("afrlift_folder"):
+        OmegaConf.register_new_resolver("afrlift_folder", folder_name)
 
 
 register()

@@ -2,6 +2,7 @@
 start-up naming the key, the value and the allowed range; every experiment composes."""
 from __future__ import annotations
 
+import os
 import pickle
 import subprocess
 import sys
@@ -132,6 +133,12 @@ def test_wrong_type_fails_at_composition_naming_key_and_value():
     ("vision.mask_source=camera", ["vision.mask_source", "camera", "segmenter"]),
     ("vision.unet_widths=[8,0]", ["vision.unet_widths", "[8, 0]", "channel counts"]),
     ("fill.backend=slurm", ["fill.backend", "slurm", "local"]),
+    ("evaluation.agreement_records=-1", ["evaluation.agreement_records", "-1", "[1, 10000]"]),
+    ("evaluation.snapshots=-1", ["evaluation.snapshots", "-1", "[1, 10000]"]),
+    ("evaluation.random_seed=-1", ["evaluation.random_seed", "-1", "[0, 2**31 - 1]"]),
+    ("seed=-1", ["'seed'", "-1", "[0, 2**31 - 1]"]),
+    ("rl.contexts.min_distance=-1", ["rl.contexts.min_distance", "-1", "[0, 1)"]),
+    ("experiment_name=../../x", ["experiment_name", "../../x", "no '..'"]),
 ])
 def test_out_of_range_value_fails_before_any_stage_naming_key_value_and_range(override, words, tmp_path):
     with pytest.raises(ConfigError) as exc:
@@ -174,3 +181,17 @@ def test_masks_adapter_pickles_without_its_lazy_state(tmp_path):
 def test_content_key_is_stable_and_order_free():
     assert content_key({"a": 1, "b": [1, 2]}) == content_key({"b": [1, 2], "a": 1})
     assert content_key({"a": 1}) != content_key({"a": 2})
+
+
+def test_a_name_that_would_leave_outputs_is_refused_before_any_folder_is_made(tmp_path):
+    """hydra.run.dir resolves experiment_name through the checking resolver, so the app stops
+    before Hydra makes outputs/../../x (nothing is written outside the working directory)."""
+    work = tmp_path / "a" / "b"
+    work.mkdir(parents=True)
+    proc = subprocess.run([sys.executable, "-m", "orchestrator", "+experiment=wood",
+                           "experiment_name=../../escaped"], cwd=work, capture_output=True,
+                          text=True, env={**os.environ, "PYTHONPATH": str(ROOT / "python")},
+                          timeout=300)
+    assert proc.returncode != 0
+    assert "experiment_name = '../../escaped' is not allowed" in proc.stderr + proc.stdout
+    assert not (tmp_path / "escaped").exists() and not (work / "outputs").exists()

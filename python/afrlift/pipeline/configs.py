@@ -279,6 +279,12 @@ class ContextsConfig:
         o = "ContextsConfig"
         require(self.kind in ("discrete", "dirichlet"), o, "kind", self.kind, "'discrete' or 'dirichlet'")
         require(len(self.materials) > 0, o, "materials", list(self.materials), "at least one name")
+        require(is_real(self.min_distance, 0.0, 1.0, hi_open=True), o, "min_distance",
+                self.min_distance, "a number in [0, 1)")
+        require(is_real(self.resolution, 0.0, 0.5, lo_open=True), o, "resolution",
+                self.resolution, "a number in (0, 0.5]")
+        require(is_real(self.infeed_rate, 0.0, 10.0, lo_open=True), o, "infeed_rate",
+                self.infeed_rate, "a number in (0, 10] m/s")
         object.__setattr__(self, "materials", tuple(self.materials))
         object.__setattr__(self, "psds", tuple(tuple(float(q) for q in p) for p in self.psds))
         object.__setattr__(self, "alpha", tuple(self.alpha))

@@ -21,7 +21,7 @@ from afrlift.elevator import PSD, DemNumerics, Infeed, MaterialConfig, SceneConf
 from afrlift.pipeline.configs import (ContextsConfig, EvaluationConfig, FillConfig, SweepConfig,
                                       VisionConfig)
 from afrlift.reward import RewardConfig
-from afrlift.validation import require
+from afrlift.validation import PATH_NAME_RULE, is_int, is_path_name, require
 from afrlift.vision import TrainConfig
 from afrlift.vision.record_frames import RecordMasks, RenderSpec
 
@@ -65,6 +65,9 @@ class Plan:
         for s in self.stages:
             require(s in NAMES, "", "stages", s, f"any of {list(NAMES)}")
         require(self.metric in METRICS, "", "metric", self.metric, ", ".join(f"'{m}'" for m in METRICS))
+        require(is_int(self.seed, 0, 2**31 - 1), "", "seed", self.seed, "integer in [0, 2**31 - 1]")
+        require(is_path_name(self.experiment), "", "experiment_name", self.experiment,
+                PATH_NAME_RULE)
         require(len(self.materials) > 0, "", "materials", self.materials, "at least one material")
         for name, m in self.materials.items():
             require(m.name == name, "", f"materials.{name}.name", m.name, f"'{name}' (the key it is under)")
