@@ -14,6 +14,7 @@ import numpy as np
 
 from afrlift.control.baselines import SearchResult, SweepResult
 from afrlift.control.context import MATERIALS, DirichletContexts, ElevatorContext
+from afrlift.control.cycles import Revisit, first_revisit
 from afrlift.control.net import ActorCritic
 
 
@@ -75,10 +76,38 @@ class EpisodeTrace:
     actions: list[int] = field(default_factory=list)
     record_keys: list[str] = field(default_factory=list)
     success: bool = False
+    infeed_rates: list[float] = field(default_factory=list)
+    """Infeed rate [m/s] per recorded state (changes only in the env's two-action mode)."""
+    cycle: list = field(default_factory=list)
+    """States of the loop the greedy policy fell into without success (:mod:`cycles`): speeds
+    [m/s], or (speed, infeed) pairs in the two-action mode; empty when there is none."""
+    cycle_start: int = -1
+    """Step at which the loop was first entered (-1: no cycle)."""
 
     @property
     def steps(self) -> int:
         return len(self.actions)
+
+    @property
+    def cycled(self) -> bool:
+        """True when the policy revisited a state that is not a success (a failure)."""
+        return bool(self.cycle)
+
+    @property
+    def cycle_text(self) -> str:
+        """The loop as text, e.g. ``0.5 -> 0.75 -> 0.5`` (m/s); empty without a cycle."""
+        if not self.cycle:
+            return ""
+        fmt = (lambda s: f"{s[0]:.2f}/{s[1]:.2f}") if isinstance(self.cycle[0], (tuple, list)) \
+            else (lambda s: f"{s:.2f}")
+        return Revisit(self.cycle_start, len(self.cycle), tuple(self.cycle)).describe(fmt)
+
+    @property
+    def failure(self) -> str:
+        """Why the episode failed: "" (success), "cycle" or "no success" (truncated)."""
+        if self.success:
+            return ""
+        return "cycle" if self.cycled else "no success"
 
     @property
     def final_speed(self) -> float:
@@ -88,6 +117,8 @@ class EpisodeTrace:
         d = asdict(self)
         d["scenario"] = self.scenario.to_dict()
         d["steps"] = self.steps
+        d["cycle"] = [list(c) if isinstance(c, tuple) else c for c in self.cycle]
+        d["failure"] = self.failure
         return d
 
 
@@ -102,21 +133,40 @@ def _add(trace: EpisodeTrace, outcome, reward: float) -> None:
     trace.record_keys.append(outcome.record_key)
 
 
+def _state(base) -> tuple[float, float]:
+    """The env's controlled state: (belt speed, infeed rate) [m/s], rounded for comparison."""
+    return round(float(base.speed), 6), round(float(base.context.infeed_rate), 6)
+
+
+def _mark_cycle(trace: EpisodeTrace, states: list, two_action: bool) -> None:
+    """Record the first revisit of a state that is not a success as the trace's cycle."""
+    rev = first_revisit(states)
+    if rev is None or trace.success:
+        return
+    trace.cycle = list(rev.states) if two_action else [s[0] for s in rev.states]
+    trace.cycle_start = rev.start
+
+
 def run_greedy(model: ActorCritic, env, scenario: Scenario, measure_start: bool = True) -> EpisodeTrace:
     """Play one greedy episode of ``scenario`` in ``env`` (a BucketElevatorEnv, possibly
     wrapped); the start state is measured too when ``measure_start`` (for Figs. 23/25)."""
     base = env.unwrapped
     obs, info = env.reset(options={"context": scenario.context, "speed": scenario.start_speed})
     trace = EpisodeTrace(scenario)
+    states = [_state(base)]
     if measure_start:
         _add(trace, base.outcome(info["speed"]), float("nan"))
+        trace.infeed_rates.append(states[-1][1])
     while True:
         action = model.greedy(obs)
         obs, reward, terminated, truncated, info = env.step(action)
         trace.actions.append(action)
         _add(trace, base.last, float(reward))
+        states.append(_state(base))
+        trace.infeed_rates.append(states[-1][1])
         if terminated or truncated:
             trace.success = bool(terminated)
+            _mark_cycle(trace, states, two_action=False)
             return trace
 
 
@@ -145,6 +195,8 @@ def comparison_rows(traces: Sequence[EpisodeTrace], sweeps: Sequence[SweepResult
                "psd": "/".join(f"{100 * p:.0f}" for p in tr.scenario.context.psd),
                "start_speed": tr.scenario.start_speed, "final_speed": tr.final_speed,
                "agent_success": tr.success, "agent_steps": tr.steps,
+               "agent_cycle": tr.cycled, "agent_cycle_states": tr.cycle_text,
+               "agent_failure": tr.failure,
                "agent_outlet_share": tr.outlet_share[-1],
                "agent_simulations": len(set(np.round(tr.speeds, 6))),
                "sweep_optimum_speed": sw.optimum_speed, "sweep_optimum_share": sw.optimum_share,
