@@ -156,7 +156,7 @@ def write_report(rc) -> pathlib.Path:
                                  "article", "m_i [kg/bucket]", "article", "m_o [kg/bucket]", "article",
                                  "success", "steps"], rows, "Table 4: RL testing (this run beside the article)"))
         cols = ["scenario", "material", "psd", "start_speed", "final_speed", "agent_success",
-                "agent_steps", "agent_outlet_share", "sweep_optimum_speed", "sweep_optimum_share",
+                "agent_steps", "agent_failure", "agent_cycle_states", "agent_outlet_share", "sweep_optimum_speed", "sweep_optimum_share",
                 "search_speed", "search_success", "search_simulations", "within_one_step",
                 "within_smallest_step", "sweep_lowest_success_speed", "within_one_step_of_lowest_success"]
         parts.append(_table(cols, [[r.get(k, "") for k in cols] for r in ev["rows"]],
@@ -171,6 +171,11 @@ def write_report(rc) -> pathlib.Path:
                      f"{m['mean_outlet_share']:.3f} over {m['scenarios']} scenarios; the sweep finds a "
                      f"successful speed in {m['sweep_success_rate']:.2f} of them, the search in "
                      f"{m['search_success_rate']:.2f}.</p>")
+        cyc = [r for r in ev["rows"] if r.get("agent_cycle")]
+        if cyc:  # a greedy policy that revisits a failing state loops there until truncation
+            parts.append("<p class='note'><b>Cycles (failures):</b> " + "; ".join(
+                f"{html.escape(r['scenario'])} ({r['material']} {r['psd']}): "
+                f"{html.escape(r['agent_cycle_states'])} m/s" for r in cyc) + ".</p>")
         ag = ev.get("agreement")
         if ag:
             parts.append(_table(["records", "mean |dR|", "max |dR|", "mean |d share|", "same branch",
