@@ -13,3 +13,7 @@ success_reward: 2.0
 success_ratio: 0.95     # success when m_o >= 0.95 m_i
 speed_min: 0.5
 speed_max: 2.0
+# Throughput term of the success branch (belt speed and infeed control, docs/control.md):
+# + throughput_weight * q, q = delivered mass flow / feed mass flow at throughput_reference m/s.
+throughput_weight: 0.0    # 0: the article's Eq. (1) exactly
+throughput_reference: 1.0 # feed velocity [m/s] that makes q = 1

@@ -29,12 +29,16 @@ class RewardConfig:
     Equation (1), with ``share`` the fraction of white pixels in the reward window that lie
     outside the red (fall-back) region and ``red = 1 - share``::
 
-        R = success_reward                                   if m_o >= success_ratio * m_i
+        R = success_reward + throughput_weight * q           if m_o >= success_ratio * m_i
         R = penalty_offset + share                           elif red > red_threshold
         R = base_offset + share_weight * share
             + speed_weight * (1 - norm(v))                   otherwise
 
-    with ``norm(v) = (v - speed_min) / (speed_max - speed_min)`` clipped to [0, 1].
+    with ``norm(v) = (v - speed_min) / (speed_max - speed_min)`` clipped to [0, 1] and ``q`` the
+    delivered mass flow into the chute over the feed mass flow at ``throughput_reference``
+    (:mod:`afrlift.elevator.throughput`). ``throughput_weight`` 0 (the default) is the article's
+    Eq. (1) exactly; above 0, every successful state still outranks every other one and, among
+    successful states, the one delivering more material per second ranks higher.
     """
 
     eps_px: float = 30.0
@@ -66,6 +70,11 @@ class RewardConfig:
     """Lowest belt speed [m/s], normalised to 0."""
     speed_max: float = 2.0
     """Highest belt speed [m/s], normalised to 1."""
+    throughput_weight: float = 0.0
+    """Weight of the delivered mass flow q in the success branch (0: the article's Eq. 1)."""
+    throughput_reference: float = 1.0
+    """Feed velocity [m/s] whose feed mass flow makes q = 1 (material- and scene-independent
+    scale: q is the delivered flow in units of that feed)."""
 
     def __post_init__(self) -> None:
         _check_range("eps_px", self.eps_px, 0.0, 1e4, lo_open=True)
@@ -84,6 +93,8 @@ class RewardConfig:
         _check_range("success_ratio", self.success_ratio, 0.0, 1.0, lo_open=True)
         _check_range("speed_min", self.speed_min, 0.0, 100.0, lo_open=True)
         _check_range("speed_max", self.speed_max, self.speed_min, 100.0, lo_open=True)
+        _check_range("throughput_weight", self.throughput_weight, 0.0, 100.0)
+        _check_range("throughput_reference", self.throughput_reference, 0.0, 10.0, lo_open=True)
 
     def eps_for(self, width: int, height: int) -> float:
         """DBSCAN radius [px] for an image of width x height: ``eps_px`` scaled by the

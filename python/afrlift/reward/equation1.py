@@ -6,13 +6,17 @@ Per state (one run record, several frames): the counts are pooled over its frame
 white pixel weighs the same, and Eq. (1) is applied once::
 
     share = (white - red) / white          (fraction outside the red region; 0 if white == 0)
-    R = success_reward                      if m_i > 0 and m_o >= success_ratio * m_i
+    R = success_reward + throughput_weight * q   if m_i > 0 and m_o >= success_ratio * m_i
       = penalty_offset + share              elif 1 - share > red_threshold
       = base_offset + share_weight * share + speed_weight * (1 - norm(v))   otherwise
 
 An empty window (no white pixel after outlier removal) gives share 0 and red fraction 0: nothing
 is seen falling back, nothing is seen reaching the chute, so the shaped branch applies with no
 share term. ``RewardTerms.empty`` flags it.
+
+``q`` is the delivered mass flow into the chute over the feed mass flow at
+``throughput_reference`` (:mod:`afrlift.elevator.throughput`); with ``throughput_weight`` 0 (the
+default) the success branch is the article's +2.
 """
 from __future__ import annotations
 
@@ -23,6 +27,7 @@ from typing import Sequence
 import numpy as np
 
 from afrlift.elevator.frames import WindowGeometry
+from afrlift.elevator.throughput import delivered_mass_flow, feed_mass_flow
 from afrlift.reward.config import RewardConfig
 from afrlift.reward.outliers import _as_mask, remove_outliers
 from afrlift.reward.window import RewardRegions, regions_for_mask
@@ -67,6 +72,10 @@ class RewardTerms:
     branch: str
     reward: float
     n_frames: int = 1
+    mass_flow: float = float("nan")
+    """Delivered mass flow into the chute [kg/s] (NaN where the record carries no request)."""
+    throughput: float = 0.0
+    """q: ``mass_flow`` over the feed mass flow at ``RewardConfig.throughput_reference``."""
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -80,10 +89,11 @@ def _check_scalar(name: str, value: float, lo: float) -> float:
 
 
 def equation1(share: float, red_fraction: float, speed: float, m_i: float, m_o: float,
-              config: RewardConfig = RewardConfig()) -> tuple[float, str]:
+              config: RewardConfig = RewardConfig(), throughput: float = 0.0) -> tuple[float, str]:
     """Eq. (1) from its inputs: returns (reward, branch).
 
-    ``share`` and ``red_fraction`` in [0, 1]; ``speed`` [m/s] > 0; ``m_i``, ``m_o`` [kg] >= 0.
+    ``share`` and ``red_fraction`` in [0, 1]; ``speed`` [m/s] > 0; ``m_i``, ``m_o`` [kg] >= 0;
+    ``throughput`` q >= 0 (used only with ``config.throughput_weight`` > 0).
     """
     share = _check_scalar("share", share, 0.0)
     red_fraction = _check_scalar("red_fraction", red_fraction, 0.0)
@@ -93,6 +103,9 @@ def equation1(share: float, red_fraction: float, speed: float, m_i: float, m_o: 
     m_i = _check_scalar("m_i", m_i, 0.0)
     m_o = _check_scalar("m_o", m_o, 0.0)
     if m_i > 0.0 and m_o >= config.success_ratio * m_i:
+        if config.throughput_weight > 0.0:
+            q = _check_scalar("throughput", throughput, 0.0)
+            return float(config.success_reward + config.throughput_weight * q), SUCCESS
         return float(config.success_reward), SUCCESS
     if red_fraction > config.red_threshold:
         return float(config.penalty_offset + share), PENALTY
@@ -116,16 +129,19 @@ def pixel_counts(mask, regions: RewardRegions, config: RewardConfig = RewardConf
 
 
 def terms_from_counts(counts: PixelCounts, speed: float, m_i: float, m_o: float,
-                      config: RewardConfig = RewardConfig(), n_frames: int = 1) -> RewardTerms:
-    """Eq. (1) from pooled pixel counts."""
+                      config: RewardConfig = RewardConfig(), n_frames: int = 1,
+                      mass_flow: float = float("nan"), throughput: float = 0.0) -> RewardTerms:
+    """Eq. (1) from pooled pixel counts (``mass_flow`` [kg/s] and q = ``throughput`` for the
+    success branch's throughput term)."""
     empty = counts.window == 0
     share = 0.0 if empty else (counts.window - counts.red) / counts.window
     red_fraction = 0.0 if empty else counts.red / counts.window
-    reward, branch = equation1(share, red_fraction, speed, m_i, m_o, config)
+    reward, branch = equation1(share, red_fraction, speed, m_i, m_o, config, throughput)
     return RewardTerms(window_px=counts.window, red_px=counts.red, outlier_px=counts.outliers,
                        share=share, red_fraction=red_fraction, empty=empty, speed=float(speed),
                        speed_norm=config.normalised_speed(speed), m_i=float(m_i), m_o=float(m_o),
-                       branch=branch, reward=reward, n_frames=n_frames)
+                       branch=branch, reward=reward, n_frames=n_frames,
+                       mass_flow=float(mass_flow), throughput=float(throughput))
 
 
 def frame_reward(mask, regions: RewardRegions, speed: float, m_i: float, m_o: float,
@@ -135,7 +151,8 @@ def frame_reward(mask, regions: RewardRegions, speed: float, m_i: float, m_o: fl
 
 
 def state_reward(masks: Sequence[np.ndarray], geometry: WindowGeometry, speed: float,
-                 m_i: float, m_o: float, config: RewardConfig = RewardConfig()) -> RewardTerms:
+                 m_i: float, m_o: float, config: RewardConfig = RewardConfig(),
+                 mass_flow: float = float("nan"), throughput: float = 0.0) -> RewardTerms:
     """Eq. (1) of one state: counts pooled over its masks (all of one shape (H, W)).
 
     ``geometry`` is the record's window; the camera is the one whose image has the masks' shape.
@@ -151,10 +168,26 @@ def state_reward(masks: Sequence[np.ndarray], geometry: WindowGeometry, speed: f
                 raise ValueError(f"masks[{k}] has shape {np.shape(mask)}, expected {shape} "
                                  f"like masks[0]")
             counts = counts + pixel_counts(mask, regions, config)
-    return terms_from_counts(counts, speed, m_i, m_o, config, n_frames=len(masks))
+    return terms_from_counts(counts, speed, m_i, m_o, config, n_frames=len(masks),
+                             mass_flow=mass_flow, throughput=throughput)
+
+
+def record_throughput(record, config: RewardConfig = RewardConfig()) -> tuple[float, float]:
+    """(delivered mass flow [kg/s], q) of a record. A record without its measurement request
+    (a hand-built one) gives (NaN, 0) when the throughput term is off, else an error."""
+    try:
+        flow = delivered_mass_flow(record)
+        ref = feed_mass_flow(record, config.throughput_reference)
+    except (ValueError, KeyError, TypeError):  # no (or an older) request: only the term needs it
+        if config.throughput_weight > 0.0:
+            raise
+        return float("nan"), 0.0
+    return flow, flow / ref
 
 
 def record_reward(record, masks: Sequence[np.ndarray],
                   config: RewardConfig = RewardConfig()) -> RewardTerms:
     """Eq. (1) of a RunRecord from the masks of its frames (segmenter or ground truth)."""
-    return state_reward(masks, record.window, record.speed, record.m_i, record.m_o, config)
+    flow, q = record_throughput(record, config)
+    return state_reward(masks, record.window, record.speed, record.m_i, record.m_o, config,
+                        mass_flow=flow, throughput=q)
