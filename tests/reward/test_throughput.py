@@ -58,6 +58,6 @@ def test_throughput_term_ranks_feasible_points_by_delivered_flow():
         RewardConfig(throughput_reference=0.0)
     hand = RunRecord(speed=1.0, inlet_mass=np.ones(1), outlet_mass=np.ones(1), fallback_mass=np.zeros(1),
                      hood_mass=np.zeros(1), frames=[], window=GEOMETRY, config={"fixture": 1})
-    assert np.isnan(record_reward(hand, [], RewardConfig()).mass_flow)
+    assert record_reward(hand, [], RewardConfig()).mass_flow is None
     with pytest.raises(ValueError, match="measurement request"):
         record_reward(hand, [], cfg)

@@ -52,9 +52,21 @@ Starting state: ``reset(seed)`` draws a context from ``contexts`` and a start sp
 outside the red region), red_fraction, branch, reward_terms (dict), record_key, step, context.
 
 No rendering: frames of an evaluation are drawn by :mod:`afrlift.control.plots` from records.
+
+Two-action mode (``EnvConfig.infeed_actions`` non-empty, e.g. ``(-0.25, 0.0, 0.25)``): the infeed
+rate is controlled too. ``Discrete(len(actions) * len(infeed_actions))``; action ``a`` changes the
+speed by ``actions[a // n]`` and the infeed rate by ``infeed_actions[a % n]`` (n =
+``len(infeed_actions)``), the rate clipped to [infeed_rate_min, infeed_rate_max] (0.25-1.0 m/s)
+and rounded to ``infeed_rate_grid``. The context of the episode carries the current rate, so a
+(speed, infeed) state has its own record in the outcome store. ``reset`` draws the start rate
+from ``start_infeed_rates`` (the infeed grid when None) unless ``options`` pins a context or
+``infeed_rate``. With ``end_at_success`` False (the two-action experiments) an episode runs
+``max_steps`` steps: the agent is paid every step, so it learns to move to the best feasible
+state and hold there. ``info`` then carries ``infeed_rate`` and ``mass_flow`` [kg/s] too.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -91,6 +103,19 @@ class EnvConfig:
     """Start speeds drawn at reset [m/s]; None: uniform over the speed grid."""
     reward: RewardConfig = field(default_factory=RewardConfig)
     """Equation (1) constants."""
+    infeed_actions: tuple[float, ...] = ()
+    """Infeed-rate change per action of the infeed axis [m/s], including 0; empty: the
+    single-action mode (belt speed only, the article's)."""
+    infeed_rate_min: float = 0.25
+    """Lowest controllable infeed rate [m/s] (two-action mode)."""
+    infeed_rate_max: float = 1.0
+    """Highest controllable infeed rate [m/s] (two-action mode)."""
+    infeed_rate_grid: float = 0.25
+    """Infeed rates are rounded to infeed_rate_min + multiples of this [m/s]."""
+    start_infeed_rates: tuple[float, ...] | None = None
+    """Start infeed rates drawn at reset [m/s] (two-action mode); None: the infeed grid."""
+    end_at_success: bool = True
+    """End the episode at the first success (the article's); False: run max_steps steps."""
 
     def __post_init__(self) -> None:
         acts = tuple(float(a) for a in self.actions)
@@ -121,6 +146,63 @@ class EnvConfig:
             object.__setattr__(self, "start_speeds", ss)
         if not isinstance(self.reward, RewardConfig):
             raise ValueError(f"EnvConfig.reward must be a RewardConfig, got {self.reward!r}")
+        self._check_infeed_axis()
+
+    def _check_infeed_axis(self) -> None:
+        ia = tuple(float(a) for a in self.infeed_actions)
+        if ia and (0.0 not in ia or any(not math.isfinite(a) or abs(a) > 1.0 for a in ia)):
+            raise ValueError(f"EnvConfig.infeed_actions = {self.infeed_actions!r} must be empty or "
+                             f"finite infeed changes in [-1, 1] m/s including 0 (hold)")
+        object.__setattr__(self, "infeed_actions", ia)
+        if not (self.infeed_min <= self.infeed_rate_min < self.infeed_rate_max <= self.infeed_max):
+            raise ValueError(f"EnvConfig.infeed_rate_min = {self.infeed_rate_min!r}, infeed_rate_max"
+                             f" = {self.infeed_rate_max!r} must satisfy infeed_min ({self.infeed_min})"
+                             f" <= infeed_rate_min < infeed_rate_max <= infeed_max ({self.infeed_max})")
+        if self.infeed_rate_min <= 0.0:
+            raise ValueError(f"EnvConfig.infeed_rate_min = {self.infeed_rate_min!r} m/s must be > 0")
+        span = self.infeed_rate_max - self.infeed_rate_min
+        if not (0.0 < self.infeed_rate_grid <= span):
+            raise ValueError(f"EnvConfig.infeed_rate_grid = {self.infeed_rate_grid!r} is outside the "
+                             f"allowed range (0, {span}] m/s")
+        if self.start_infeed_rates is not None:
+            rs = tuple(float(r) for r in self.start_infeed_rates)
+            if not rs or any(not self.infeed_rate_min <= r <= self.infeed_rate_max for r in rs):
+                raise ValueError(f"EnvConfig.start_infeed_rates = {self.start_infeed_rates!r} must "
+                                 f"be a non-empty list within [{self.infeed_rate_min}, "
+                                 f"{self.infeed_rate_max}] m/s")
+            object.__setattr__(self, "start_infeed_rates", rs)
+        if not isinstance(self.end_at_success, bool):
+            raise ValueError(f"EnvConfig.end_at_success = {self.end_at_success!r} must be true or false")
+
+    @property
+    def two_action(self) -> bool:
+        """True when the infeed rate is controlled too."""
+        return bool(self.infeed_actions)
+
+    @property
+    def n_actions(self) -> int:
+        """Size of the discrete action space: speed changes x infeed changes."""
+        return len(self.actions) * max(1, len(self.infeed_actions))
+
+    def decode(self, action: int) -> tuple[float, float]:
+        """(speed change, infeed change) [m/s] of a discrete action."""
+        n = max(1, len(self.infeed_actions))
+        d_inf = self.infeed_actions[action % n] if self.infeed_actions else 0.0
+        return self.actions[action // n], d_inf
+
+    def snap_infeed(self, rate: float) -> float:
+        """Clip to [infeed_rate_min, infeed_rate_max] and round to the infeed grid [m/s]."""
+        r = min(self.infeed_rate_max, max(self.infeed_rate_min, float(rate)))
+        n = round((r - self.infeed_rate_min) / self.infeed_rate_grid)
+        r = self.infeed_rate_min + n * self.infeed_rate_grid
+        if r > self.infeed_rate_max + 1e-9:
+            r -= self.infeed_rate_grid
+        return round(r, 6)
+
+    def infeed_grid(self) -> np.ndarray:
+        """All controllable infeed rates [m/s], ascending."""
+        n = int(math.floor((self.infeed_rate_max - self.infeed_rate_min) / self.infeed_rate_grid + 1e-9))
+        return np.round(self.infeed_rate_min + self.infeed_rate_grid * np.arange(n + 1), 6)
 
     def snap(self, speed: float) -> float:
         """Clip to [speed_min, speed_max] and round to the grid [m/s]."""
@@ -153,7 +235,7 @@ class BucketElevatorEnv(gym.Env):
         self.contexts = contexts
         self.evaluator = StateEvaluator(measure, masks, self.config.reward)
         self.render_mode = None
-        self.action_space = spaces.Discrete(len(self.config.actions))
+        self.action_space = spaces.Discrete(self.config.n_actions)
         self.observation_space = spaces.Box(0.0, 1.0, shape=(6,), dtype=np.float32)
         self.context: ElevatorContext | None = None
         self.speed = float("nan")
@@ -179,6 +261,8 @@ class BucketElevatorEnv(gym.Env):
             info.update(m_i=self.last.m_i, m_o=self.last.m_o, outlet_share=self.last.outlet_share,
                         share=t.share, red_fraction=t.red_fraction, branch=t.branch,
                         reward_terms=t.to_dict(), record_key=self.last.record_key)
+            if self.config.two_action:
+                info.update(infeed_rate=self.context.infeed_rate, mass_flow=t.mass_flow)
         return info
 
     # ---- Gymnasium API ---------------------------------------------------------------------
@@ -187,12 +271,22 @@ class BucketElevatorEnv(gym.Env):
         options = dict(options or {})
         ctx = options.pop("context", None)
         speed = options.pop("speed", None)
+        rate = options.pop("infeed_rate", None)
         if options:
             raise ValueError(f"reset options {sorted(options)} are unknown; allowed: "
-                             f"'context', 'speed'")
+                             f"'context', 'speed', 'infeed_rate'")
         self.context = ctx if ctx is not None else self.contexts.sample(self.np_random)
         if not isinstance(self.context, ElevatorContext):
             raise ValueError(f"context must be an ElevatorContext, got {self.context!r}")
+        if self.config.two_action:
+            if rate is None and ctx is None:
+                pool = self.config.start_infeed_rates or self.config.infeed_grid()
+                rate = pool[int(self.np_random.integers(len(pool)))]
+            rate = self.config.snap_infeed(self.context.infeed_rate if rate is None else rate)
+            self.context = dataclasses.replace(self.context, infeed_rate=rate)
+        elif rate is not None:
+            raise ValueError(f"reset option infeed_rate = {rate!r} needs the two-action mode "
+                             f"(EnvConfig.infeed_actions non-empty)")
         if speed is None:
             pool = self.config.start_speeds if self.config.start_speeds else self.config.grid()
             speed = pool[int(self.np_random.integers(len(pool)))]
@@ -207,10 +301,14 @@ class BucketElevatorEnv(gym.Env):
         if not self.action_space.contains(action):
             raise ValueError(f"action = {action!r} is outside the action space "
                              f"{{0..{self.action_space.n - 1}}}")
-        self.speed = self.config.snap(self.speed + self.config.actions[int(action)])
+        d_speed, d_infeed = self.config.decode(int(action))
+        self.speed = self.config.snap(self.speed + d_speed)
+        if d_infeed:
+            rate = self.config.snap_infeed(self.context.infeed_rate + d_infeed)
+            self.context = dataclasses.replace(self.context, infeed_rate=rate)
         self.last = self.evaluator(self.context, self.speed)
         self.steps += 1
-        terminated = self.last.success
+        terminated = self.last.success and self.config.end_at_success
         truncated = (not terminated) and self.steps >= self.config.max_steps
         return self._get_obs(), float(self.last.reward), terminated, truncated, self._get_info()
 

@@ -43,6 +43,11 @@ class StepOutcome:
     def success(self) -> bool:
         return self.terms.branch == SUCCESS
 
+    @property
+    def mass_flow(self) -> float:
+        """Delivered mass flow into the chute [kg/s] (NaN for a record without its request)."""
+        return float("nan") if self.terms.mass_flow is None else self.terms.mass_flow
+
 
 class StateEvaluator:
     """Turns (context, speed) into a :class:`StepOutcome` through ``measure`` and ``masks``."""

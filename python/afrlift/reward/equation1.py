@@ -72,8 +72,8 @@ class RewardTerms:
     branch: str
     reward: float
     n_frames: int = 1
-    mass_flow: float = float("nan")
-    """Delivered mass flow into the chute [kg/s] (NaN where the record carries no request)."""
+    mass_flow: float | None = None
+    """Delivered mass flow into the chute [kg/s] (None where the record carries no request)."""
     throughput: float = 0.0
     """q: ``mass_flow`` over the feed mass flow at ``RewardConfig.throughput_reference``."""
 
@@ -130,7 +130,7 @@ def pixel_counts(mask, regions: RewardRegions, config: RewardConfig = RewardConf
 
 def terms_from_counts(counts: PixelCounts, speed: float, m_i: float, m_o: float,
                       config: RewardConfig = RewardConfig(), n_frames: int = 1,
-                      mass_flow: float = float("nan"), throughput: float = 0.0) -> RewardTerms:
+                      mass_flow: float | None = None, throughput: float = 0.0) -> RewardTerms:
     """Eq. (1) from pooled pixel counts (``mass_flow`` [kg/s] and q = ``throughput`` for the
     success branch's throughput term)."""
     empty = counts.window == 0
@@ -141,7 +141,8 @@ def terms_from_counts(counts: PixelCounts, speed: float, m_i: float, m_o: float,
                        share=share, red_fraction=red_fraction, empty=empty, speed=float(speed),
                        speed_norm=config.normalised_speed(speed), m_i=float(m_i), m_o=float(m_o),
                        branch=branch, reward=reward, n_frames=n_frames,
-                       mass_flow=float(mass_flow), throughput=float(throughput))
+                       mass_flow=None if mass_flow is None else float(mass_flow),
+                       throughput=float(throughput))
 
 
 def frame_reward(mask, regions: RewardRegions, speed: float, m_i: float, m_o: float,
@@ -152,7 +153,7 @@ def frame_reward(mask, regions: RewardRegions, speed: float, m_i: float, m_o: fl
 
 def state_reward(masks: Sequence[np.ndarray], geometry: WindowGeometry, speed: float,
                  m_i: float, m_o: float, config: RewardConfig = RewardConfig(),
-                 mass_flow: float = float("nan"), throughput: float = 0.0) -> RewardTerms:
+                 mass_flow: float | None = None, throughput: float = 0.0) -> RewardTerms:
     """Eq. (1) of one state: counts pooled over its masks (all of one shape (H, W)).
 
     ``geometry`` is the record's window; the camera is the one whose image has the masks' shape.
@@ -172,16 +173,16 @@ def state_reward(masks: Sequence[np.ndarray], geometry: WindowGeometry, speed: f
                              mass_flow=mass_flow, throughput=throughput)
 
 
-def record_throughput(record, config: RewardConfig = RewardConfig()) -> tuple[float, float]:
+def record_throughput(record, config: RewardConfig = RewardConfig()) -> tuple[float | None, float]:
     """(delivered mass flow [kg/s], q) of a record. A record without its measurement request
-    (a hand-built one) gives (NaN, 0) when the throughput term is off, else an error."""
+    (a hand-built one) gives (None, 0) when the throughput term is off, else an error."""
     try:
         flow = delivered_mass_flow(record)
         ref = feed_mass_flow(record, config.throughput_reference)
     except (ValueError, KeyError, TypeError):  # no (or an older) request: only the term needs it
         if config.throughput_weight > 0.0:
             raise
-        return float("nan"), 0.0
+        return None, 0.0
     return flow, flow / ref
 
 
