@@ -83,6 +83,8 @@ class EpisodeTrace:
     [m/s], or (speed, infeed) pairs in the two-action mode; empty when there is none."""
     cycle_start: int = -1
     """Step at which the loop was first entered (-1: no cycle)."""
+    mass_flow: list[float] = field(default_factory=list)
+    """Delivered mass flow into the chute [kg/s] per recorded state (NaN: record without request)."""
 
     @property
     def steps(self) -> int:
@@ -131,6 +133,7 @@ def _add(trace: EpisodeTrace, outcome, reward: float) -> None:
     trace.reward.append(reward)
     trace.branch.append(outcome.terms.branch)
     trace.record_keys.append(outcome.record_key)
+    trace.mass_flow.append(float(outcome.mass_flow))
 
 
 def _state(base) -> tuple[float, float]:
