@@ -140,6 +140,10 @@ def write_report(rc) -> pathlib.Path:
         parts += [_figure(f) for f in a3c["figures"] if (rc.figs / f).exists()]
 
     ev = st.get("evaluate")
+    if ev and ev.get("two_action"):  # belt speed x infeed rate (orchestrator.infeed_stage)
+        from orchestrator.report_infeed import evaluation_parts
+        parts += evaluation_parts(ev, _table, _figure, rc.figs)
+        ev = None
     if ev:
         parts.append("<h2>Evaluation</h2>")
         rows = []

@@ -103,6 +103,9 @@ class RunContext:
     def train_states(self) -> list[tuple[ElevatorContext, float]]:
         """The (context, speed) states whose records feed the dataset: every grid speed of the
         discrete training contexts, else the evaluation scenarios' sweep grids."""
+        if self.plan.env.two_action and self.plan.training_contexts:  # speed x infeed grid
+            from orchestrator import infeed_stage
+            return infeed_stage.train_states(self)
         if self.plan.training_contexts:
             return [(c, float(v)) for c in self.plan.training_contexts for v in self.plan.env.grid()]
         k = self.plan.fill.get("sampled_contexts", 0)
@@ -160,6 +163,10 @@ def stage_fill(rc: RunContext) -> dict:
         states += rc.train_states()
     if p.fill["eval_sweeps"] and "evaluate" in p.stages:
         for s in p.scenarios:
+            if p.env.two_action:
+                from orchestrator import infeed_stage
+                states += infeed_stage.sweep_states(rc, s.context)
+                continue
             states += [(s.context, float(v)) for v in rc.baseline_grid(s.context)]
     if "sweep" in p.stages:
         states += [(rc.sweep_context(), float(v)) for v in p.sweep["speeds"]]
@@ -396,7 +403,7 @@ def stage_a3c(rc: RunContext) -> dict:
     if not cached:
         cfg = dataclasses.replace(p.a3c, run_name=p.a3c.run_name or f"{p.experiment}-{key}")
         log.info("a3c %s: %d processes x %d episodes", key, cfg.processes, cfg.episodes_per_process)
-        A3CTrainer(cfg, factory, run_dir, n_actions=len(p.env.actions)).train(resume=True)
+        A3CTrainer(cfg, factory, run_dir, n_actions=p.env.n_actions).train(resume=True)
     summary = json.loads(summary_path.read_text())
     a3c_out = rc.out / "a3c"
     a3c_out.mkdir(exist_ok=True)
@@ -435,10 +442,13 @@ def stage_evaluate(rc: RunContext) -> dict:
     from afrlift.control.evaluate import comparison_rows, run_greedy
     from afrlift.control import plots
     p = rc.plan
+    if p.env.two_action:  # speed x infeed: the 2-D baselines
+        from orchestrator import infeed_stage
+        return infeed_stage.stage_evaluate(rc)
     t0 = time.perf_counter()
     a3c = rc.a3c()
     model = load_model(pathlib.Path(a3c["dir"]) / "model.pt", hidden=p.a3c.hidden,
-                       n_actions=len(p.env.actions))
+                       n_actions=p.env.n_actions)
     model.eval()
     env = rc.env_factory()()
     traces = [run_greedy(model, env, s) for s in _tqdm(p.scenarios, p, desc="evaluate agent",

@@ -36,6 +36,7 @@ TINY = [
     "rl.a3c.processes=2", "rl.a3c.episodes_per_process=3", "rl.a3c.max_steps=6",
     "rl.env.max_steps=6",
     "fill.workers=2",
+    "rl.contexts.psds=[]",                # the psd group's fractions: one training context
 ]
 
 
