@@ -13,5 +13,3 @@ rl:
     materials: [wood]
     psds: [[0.6, 0.2, 0.2], [0.2, 0.6, 0.2], [0.1, 0.2, 0.7], [0.5, 0.5, 0.0], [0.0, 0.45, 0.55]]
     min_distance: 0.1
-  # every training state is in the store after the fill, so episodes cost no simulation
-  a3c: {episodes_per_process: 1000, max_grad_norm: 1.0}

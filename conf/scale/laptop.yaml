@@ -4,7 +4,7 @@
 # per record, one training context (so the fill is one sweep of the 0.05 m/s grid: 31 records),
 # 160 x 304 images (square pixels over the 0.51 x 0.97 m window, 314 px/m: the 5 mm particles are
 # 1.6 px in radius; at 1 px the dice stalls near 0.9), a UNET of widths 8-8-16-32 trained for
-# 300 CPU s per thread on two threads, on crops (docs/vision.md), 2 A3C workers.
+# 300 CPU s per thread on two threads, on crops (docs/vision.md), 2 A3C workers x 1000 episodes.
 scene:
   slice: true
   buckets_measured: 1
@@ -29,7 +29,9 @@ vision:
           median_ksize: 0, time_limit_s: 300.0, time_clock: cpu, patience: 10,
           crops_per_image: 6, crop_foreground: 0.8}
 rl:
-  a3c: {processes: 2, episodes_per_process: 150}
+  # every training state is in the store after the fill, so episodes cost no simulation: train
+  # as long as the seed study finds reliable (docs/control.md: 2 x 1000 episodes, 28/30)
+  a3c: {processes: 2, episodes_per_process: 1000, max_grad_norm: 1.0}
 evaluation:
   random_scenarios: 1
   random_sweep_step: 0.25

@@ -28,12 +28,17 @@ def test_every_experiment_composes_and_builds_at_both_scales(experiment, scale, 
     assert plan.store_dir == (tmp_path / "outcomes").resolve()
 
 
-def test_laptop_is_the_default_scale_with_one_context_on_the_005_grid(tmp_path):
+def test_laptop_is_the_default_scale_with_held_out_contexts_on_the_005_grid(tmp_path):
+    from afrlift.control.context import psd_distance
     plan = plan_of(["+experiment=wood"], tmp_path)
     assert plan.scene.buckets_measured == 1 and plan.scene.slice
     assert plan.env.speed_grid == 0.05 and len(plan.env.grid()) == 31
-    assert [c.material for c in plan.training_contexts] == ["wood"]
-    assert plan.training_contexts[0].psd == (0.21, 0.17, 0.62)
+    # five wood PSDs, none within 0.1 of Table 4's 21/17/62: every scenario is unseen
+    assert [c.material for c in plan.training_contexts] == ["wood"] * 5
+    assert min(psd_distance(c.psd, (0.21, 0.17, 0.62)) for c in plan.training_contexts) >= 0.1
+    for s in plan.scenarios:
+        assert min(psd_distance(s.context.psd, c.psd) for c in plan.training_contexts) >= 0.1, s
+    assert (plan.a3c.processes, plan.a3c.episodes_per_process) == (2, 1000)
     assert [s.name for s in plan.scenarios][:1] == ["table4_wood"]
     # physics untouched by the scale: the article's radii and the material file
     assert plan.psd.radii == (0.03, 0.015, 0.005)
@@ -70,8 +75,9 @@ def test_transunet_group_uses_the_articles_learning_rate(tmp_path):
     assert plan.train.model_kwargs["widths"] == [8, 16, 32]            # laptop: a small one
     full = plan_of(["+experiment=paper", "vision=transunet", "scale=full"], tmp_path)
     assert full.train.model_kwargs == {} and full.train.epochs == 30   # article size
-    assert [c.material for c in plan.training_contexts] == ["paper"]
-    assert plan.training_contexts[0].psd == (0.43, 0.05, 0.52)
+    assert {c.material for c in plan.training_contexts} == {"paper"}
+    assert (0.43, 0.05, 0.52) not in [c.psd for c in plan.training_contexts]   # Table 4: held out
+    assert [s.context.psd for s in plan.scenarios][:1] == [(0.43, 0.05, 0.52)]
     assert plan.train.crop_size is None                                # fixed input size
 
 
