@@ -21,7 +21,7 @@ torch.set_num_threads(1)  # the test machine's cores are shared
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 CONF = ROOT / "conf"
 
-TINY = ["scale=test"]
+TINY = ["scale=test", "rl.contexts.psds=[]"]   # one training context: the psd group's
 """Overrides of the end-to-end tests: the test scale."""
 
 
