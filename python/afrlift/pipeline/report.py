@@ -156,7 +156,8 @@ def _rl(plan: Plan, a3c, results: dict) -> str:
 
 
 COMPARISON_COLUMNS = ("scenario", "material", "psd", "start_speed", "final_speed", "agent_success",
-                      "agent_steps", "agent_outlet_share", "sweep_optimum_speed", "sweep_optimum_share",
+                      "agent_steps", "agent_failure", "agent_cycle_states", "agent_outlet_share",
+                      "sweep_optimum_speed", "sweep_optimum_share",
                       "search_speed", "search_success", "search_simulations", "within_one_step",
                       "within_smallest_step", "sweep_lowest_success_speed",
                       "within_one_step_of_lowest_success")
@@ -191,6 +192,11 @@ def _evaluation(plan: Plan, ev, results: dict) -> str:
              f"{m['mean_outlet_share']:.3f} over {m['scenarios']} scenarios; the sweep finds a "
              f"successful speed in {m['sweep_success_rate']:.2f} of them, the search in "
              f"{m['search_success_rate']:.2f}.</p>"]
+    cycles = [r for r in ev.rows if r.get("agent_cycle")]
+    if cycles:   # a greedy policy that revisits a failing state loops there until truncation
+        parts.append("<p class='note'><b>Cycles (failures):</b> " + "; ".join(
+            f"{html.escape(str(r['scenario']))} ({r['material']} {r['psd']}): "
+            f"{html.escape(str(r['agent_cycle_states']))} m/s" for r in cycles) + ".</p>")
     ag = ev.agreement
     if ag:
         parts.append(_table(["records", "mean |dR|", "max |dR|", "mean |d share|", "same branch",
