@@ -3,7 +3,7 @@
 # materials, geometry and physics; shrinks only counts: a periodic 13 cm slice, one bucket
 # per record, one training context (so the fill is one sweep of the 0.05 m/s grid: 31 records),
 # 160 x 304 images (square pixels over the 0.51 x 0.97 m window, 314 px/m: the 5 mm particles are
-# 1.6 px in radius; at 1 px the dice stalled near 0.9), a width-8 UNET trained for 5 minutes of two cores on crops (docs/vision.md),
+# 1.6 px in radius; at 1 px the dice stalled near 0.9), a thin UNET trained for 2400 steps on crops (about 5 minutes of two cores, docs/vision.md),
 # 2 A3C workers.
 scene:
   slice: true
@@ -18,15 +18,18 @@ vision:
   # 27 ms a frame at 160 x 304 against 42 ms for the doubling 8-16-32-64, at the same test dice
   # (docs/vision.md, sixth session); oneDNN's kernels want multiples of 8 channels.
   unet_widths: [8, 8, 16, 32]
-  # median_ksize 0: a 3 px median at this resolution erases the 2 px particles it should keep;
-  # the 300 s budget counts CPU seconds per thread, so a busy machine trains as long, not less.
-  # The learning rate stays the model group's (the article's: UNET 1e-3, TransUNET 1e-4).
-  # A UNET trains on 96 x 160 crops, 80 % of them centred on material, 6 per image and epoch:
-  # the discharge covers ~1 % of a frame, and whole frames spent the budget on casing
-  # (docs/vision.md). TransUNET trains on whole frames (its input size is fixed).
+  # median_ksize 0: a 3 px median at this resolution erases the 2 px particles it should keep.
+  # The budget is 2400 optimizer steps (about 5 minutes on two idle cores: 0.11 s a step of
+  # batch 8 on 96 x 160 crops, plus the per-epoch scoring), annealed by cosine over the steps,
+  # so the same config trains the same network on any machine; time_limit_s (CPU seconds per
+  # thread) is a safety cap only. The learning rate stays the model group's (the article's:
+  # UNET 1e-3, TransUNET 1e-4). A UNET trains on 96 x 160 crops, 80 % of them centred on
+  # material, 6 per image and epoch: the discharge covers ~1 % of a frame, and whole frames
+  # spent the budget on casing (docs/vision.md). TransUNET trains on whole frames (its input
+  # size is fixed).
   crop_size: [96, 160]
-  train: {epochs: 30, num_threads: 2, batch_size: 8, lr_schedule: cosine_time,
-          median_ksize: 0, time_limit_s: 300.0, time_clock: cpu, patience: 10,
+  train: {epochs: 30, steps: 2400, num_threads: 2, batch_size: 8, lr_schedule: cosine_steps,
+          median_ksize: 0, time_limit_s: 1800.0, time_clock: cpu, patience: 10,
           crops_per_image: 6, crop_foreground: 0.8}
 rl:
   a3c: {processes: 2, episodes_per_process: 150}

@@ -14,6 +14,7 @@ train:
   model: unet
   model_kwargs: {width: 8}
   epochs: 30
+  steps: 0            # no step budget: the epochs bound the run (the laptop scale sets one)
   batch_size: 8
   lr: 1.0e-3
   lr_schedule: cosine

@@ -37,6 +37,9 @@ def run(cfg: DictConfig, out_dir: str | pathlib.Path | None = None,
     c = OmegaConf.to_container(cfg, resolve=True, throw_on_missing=True)
     (out / "config_resolved.yaml").write_text(OmegaConf.to_yaml(OmegaConf.create(c)), encoding="utf-8")
     plan = build_plan(c, base)
+    if "monitor" in plan.stages:        # a camera's video: no other stage runs
+        from orchestrator.monitor import stage_monitor
+        return stage_monitor(plan, c["monitor"], out, base)["mean_reward"]
     return run_plan(plan, out)["metric"]
 
 

@@ -26,8 +26,9 @@ from afrlift.control.env import EnvConfig
 from afrlift.elevator import PSD, Infeed, MaterialConfig, RunConfig, SceneConfig
 from afrlift.reward import RewardConfig
 from afrlift.vision import TrainConfig
+from orchestrator.monitor import MonitorSchema
 
-STAGES = ("fill", "dataset", "segmenter", "a3c", "evaluate", "sweep", "report")
+STAGES = ("fill", "dataset", "segmenter", "a3c", "evaluate", "sweep", "report", "monitor")
 """Stages in the order ``run`` calls them; ``stages`` in the config picks a subset."""
 
 
@@ -253,6 +254,8 @@ class Config:
     evaluation: EvaluationSchema = field(default_factory=EvaluationSchema)
     sweep: SweepSchema = field(default_factory=SweepSchema)
     paths: PathsSchema = field(default_factory=PathsSchema)
+    monitor: MonitorSchema = field(default_factory=MonitorSchema)
+    """A camera's video through the segmenter and Eq. (1) (stage "monitor", +experiment=monitor)."""
 
 
 def register() -> None:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -211,3 +212,46 @@ def test_soft_dice_loss_known_answers():
     assert float(soft_dice_loss(half, t)) == pytest.approx(1 - 5 / 21)
     with pytest.raises(ValueError, match="dice_weight"):
         TrainConfig(dice_weight=-1.0)
+
+
+def test_step_budget_ends_the_run_after_exactly_that_many_optimizer_steps(tmp_path, data):
+    # 24 images, batch 4: 6 steps an epoch, so 15 steps end mid-way through the third epoch
+    res = train(cfg(epochs=30, steps=15, lr_schedule="cosine_steps", lr=1e-2, lr_min=1e-4), *data, tmp_path)
+    assert res.stopped_because == "step_budget" and res.steps_done == 15 and res.epochs_run == 3
+    assert [r["steps_done"] for r in res.history] == [6, 12, 15]
+    assert res.history[-1]["epoch_images"] == 12
+    # cosine over the steps: the last step's lr is the cosine at 14/15 of the way
+    expect = 1e-4 + (1e-2 - 1e-4) * 0.5 * (1 + math.cos(math.pi * 14 / 15))
+    assert res.history[-1]["lr"] == pytest.approx(expect)
+
+
+def test_step_budget_trains_the_same_network_whatever_the_clock_and_across_resumes(tmp_path, data):
+    c = cfg(epochs=30, steps=15, lr_schedule="cosine_steps", time_limit_s=3600.0, time_clock="wall")
+    a = train(c, *data, tmp_path / "a")
+    b = train(c.replace(time_clock="cpu"), *data, tmp_path / "b")
+    part = train(c, *data, tmp_path / "c", max_epochs_this_call=1)
+    assert part.stopped_because == "interrupted"
+    d = train(c, *data, tmp_path / "c")
+    sa, sb, sd = (load_checkpoint(p / "last.pt")["model_state"] for p in (tmp_path / "a", tmp_path / "b", tmp_path / "c"))
+    assert all(torch.equal(sa[k], sb[k]) and torch.equal(sa[k], sd[k]) for k in sa)
+    assert a.steps_done == b.steps_done == d.steps_done == 15
+
+
+def test_budget_ending_on_an_epoch_boundary_stops_without_an_empty_epoch(tmp_path, data):
+    res = train(cfg(epochs=30, steps=12, lr_schedule="cosine_steps"), *data, tmp_path)
+    assert res.stopped_because == "step_budget" and res.epochs_run == 2 and res.steps_done == 12
+
+
+def test_cosine_steps_needs_a_step_budget():
+    with pytest.raises(ValueError, match=r"'cosine_steps' needs TrainConfig.steps > 0, got 0"):
+        TrainConfig(lr_schedule="cosine_steps", steps=0)
+    with pytest.raises(ValueError, match=r"TrainConfig.steps must be an integer"):
+        TrainConfig(steps=-1)
+
+
+def test_every_epoch_logs_its_losses_and_dice(tmp_path, data, caplog):
+    import logging
+    with caplog.at_level(logging.INFO, logger="afrlift.vision.train"):
+        train(cfg(epochs=2), *data, tmp_path)
+    lines = [r.getMessage() for r in caplog.records if r.getMessage().startswith("epoch ")]
+    assert len(lines) == 2 and all("losses/train" in s and "losses/test" in s and "test/dice" in s for s in lines)

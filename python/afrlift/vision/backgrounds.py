@@ -2,11 +2,14 @@
 
 Each family is a different look of the elevator's inside wall behind the plexiglass:
 ``steel`` (light galvanised sheet, brushed streaks, bolt rows), ``dark_steel`` (the same in
-shadow, dusty), ``painted`` (coloured paint with wear), ``rusty`` (brown-orange corrosion
-patches), ``stained`` (steel under blotches of grime, oil and paint of any hue, with
-drips: colour variety for training that is neither the painted nor the rusty texture).
-Training uses steel and dark steel (and stained where asked), the shifted test set painted
-and rusty.
+shadow, dusty), ``stained`` (steel under blotches of grime, oil and paint of any hue, with
+drips), ``concrete`` (grey to beige cement render with aggregate speckle and pores: what
+builds up on a cement plant's casing), ``dusty`` (a surface of any colour under a layer of
+dust, thicker in streaks and at the bottom), ``noise`` (procedural multi-scale noise of one or
+two random hues at random contrast, from near-uniform colour to busy texture),
+``painted`` (coloured paint with wear down to the steel), ``rusty`` (brown-orange corrosion
+patches). Training uses the first six (many families, any hue, many textures: domain
+randomisation); the shifted test set uses painted and rusty, textures it has never seen.
 Output: float32 RGB (H, W, 3) in 0..255.
 """
 from __future__ import annotations
@@ -44,6 +47,23 @@ def _bolts(img: np.ndarray, rng: np.random.Generator, shade: float) -> None:
         cv2.circle(img, (x, y), r, (shade, shade, shade), -1, cv2.LINE_AA)
 
 
+def _hsv_colour(rng: np.random.Generator, sat: tuple[float, float], val: tuple[float, float]) -> np.ndarray:
+    """An RGB colour (3,) float32 of a uniformly random hue."""
+    hsv = np.array([[[rng.uniform(0, 180), rng.uniform(*sat), rng.uniform(*val)]]], np.uint8)
+    return cv2.cvtColor(hsv, cv2.COLOR_HSV2RGB)[0, 0].astype(np.float32)
+
+
+def _octaves(rng: np.random.Generator, h: int, w: int) -> np.ndarray:
+    """Multi-scale noise in about [-1, 1]: a random mix of 2..40 features across the width."""
+    out = np.zeros((h, w), np.float32)
+    total = 0.0
+    for cells in (2, 5, 12, 40):
+        a = rng.uniform(0.0, 1.0)
+        out += a * _noise(rng, h, w, cells)
+        total += a
+    return out / max(total, 1e-6)
+
+
 def casing_background(family: str, seed: int, height: int, width: int) -> np.ndarray:
     """A background of ``family`` (see the module docstring), deterministic in ``seed``."""
     check_choice("family", family, BACKGROUND_FAMILIES)
@@ -77,6 +97,31 @@ def casing_background(family: str, seed: int, height: int, width: int) -> np.nda
                 cover = cv2.blur(cover, (1, max(3, h // 6) | 1))
             cover = (cover * rng.uniform(0.5, 1.0))[..., None]
             img = img * (1 - cover) + colour * cover * (1 + 0.1 * mid[..., None])
+    elif family == "concrete":
+        level = rng.uniform(80, 170)
+        warm = rng.uniform(0.0, 0.12)                           # grey to beige
+        base = np.array([level * (1 + warm), level * (1 + warm / 2), level * (1 - warm)], np.float32)
+        speckle = cv2.GaussianBlur(rng.normal(0, 1, (h, w)).astype(np.float32), (0, 0), rng.uniform(0.4, 1.2))
+        pores = (rng.random((h, w)) < rng.uniform(0.002, 0.01)).astype(np.float32)
+        pores = cv2.dilate(pores, np.ones((2, 2), np.uint8)) * rng.uniform(0.3, 0.6)
+        field = 1 + 0.12 * big + 0.06 * mid + rng.uniform(0.04, 0.12) * speckle - pores
+        img = base[None, None] * field[..., None]
+    elif family == "dusty":
+        under = _hsv_colour(rng, (0, 200), (40, 170))
+        img = under[None, None] * (1 + 0.1 * big + 0.05 * _streaks(rng, h, w, True))[..., None]
+        dust_colour = np.array([rng.uniform(150, 210)] * 3, np.float32) * np.array([1.0, 0.97, 0.9], np.float32)
+        cover = rng.uniform(0.3, 0.8) + 0.3 * _noise(rng, h, w, int(rng.integers(3, 10)))
+        cover = cover + rng.uniform(0.0, 0.4) * (np.arange(h, dtype=np.float32)[:, None] / h)  # settles low
+        streak = cv2.blur(rng.random((h, w)).astype(np.float32), (1, max(3, h // 3) | 1))
+        cover = np.clip(cover + rng.uniform(0.0, 0.6) * (streak - 0.5), 0, 0.95)[..., None]
+        img = img * (1 - cover) + dust_colour * cover * (1 + 0.05 * mid[..., None])
+    elif family == "noise":
+        a, b = _hsv_colour(rng, (0, 230), (30, 200)), _hsv_colour(rng, (0, 230), (30, 200))
+        if rng.random() < 0.5:                                  # one hue, shades of it
+            b = a * rng.uniform(0.6, 1.4)
+        t = np.clip(0.5 + rng.uniform(0.2, 1.5) * _octaves(rng, h, w), 0, 1)[..., None]
+        img = a * (1 - t) + b * t
+        img = img * (1 + rng.uniform(0.0, 0.15) * _streaks(rng, h, w, rng.random() < 0.5))[..., None]
     else:  # rusty
         level = rng.uniform(60, 120)
         steel = np.array([level, level, level * 1.03], np.float32)

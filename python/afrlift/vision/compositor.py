@@ -12,9 +12,13 @@ For each particle of a :class:`~afrlift.elevator.frames.WindowFrame`, far ones f
    colours), and draw its mask at the same place at the same time (alpha >= 0.5 of the very
    alpha that was composited, so image and mask agree pixel for pixel).
 
-Then the whole frame gets lighting (gain, white balance, a light gradient), lens defocus,
-sensor noise and JPEG compression. Everything random comes from the ``numpy.random.Generator``
-passed in. Images are uint8 RGB (H, W, 3); masks bool (H, W).
+Before the particles, the casing background gets the style's distractors (seams, dust
+streaks, bolts, a bucket edge: never material, never in the mask). After them, the whole frame
+goes through the camera (:mod:`afrlift.vision.camera_effects`: roll and zoom of image and mask,
+lighting, colour temperature, vignetting, glare on the window, camera shake, defocus, gamma,
+sensor noise, JPEG). Background and distractors are deterministic in the style's
+``background_seed``; everything else random comes from the ``numpy.random.Generator`` passed
+in. Images are uint8 RGB (H, W, 3); masks bool (H, W).
 """
 from __future__ import annotations
 
@@ -24,6 +28,8 @@ import numpy as np
 from afrlift.elevator.frames import WindowFrame
 from afrlift.vision.backgrounds import casing_background
 from afrlift.vision.camera import WindowCamera
+from afrlift.vision.camera_effects import apply_camera
+from afrlift.vision.distractors import draw_distractors
 from afrlift.vision.frame_style import FrameStyle
 from afrlift.vision.sprite_bank import SpriteBank
 
@@ -107,6 +113,8 @@ class Compositor:
         H, W = cam.height, cam.width
         if background is None:
             canvas = casing_background(style.background, style.background_seed, H, W)
+            if style.distractors:
+                draw_distractors(canvas, style.distractors, np.random.default_rng([style.background_seed, 1]))
         else:
             if background.shape != (H, W, 3):
                 raise ValueError(f"background must have shape {(H, W, 3)}, got {background.shape}")
@@ -141,24 +149,4 @@ class Compositor:
                 region *= 1.0 - a
                 region += piece[..., :3] * shade[k]
                 mask[r0:r1, c0:c1] |= a[..., 0] >= 0.5
-        image = self._camera_effects(canvas * 255.0, style, rng)
-        return image, mask
-
-    @staticmethod
-    def _camera_effects(img: np.ndarray, style: FrameStyle, rng: np.random.Generator) -> np.ndarray:
-        """Lighting, defocus, noise and JPEG on a float32 RGB (H, W, 3) image in 0..255 -> uint8."""
-        H, W = img.shape[:2]
-        yy, xx = np.mgrid[0:H, 0:W].astype(np.float32)
-        ramp = (np.cos(style.light_angle) * (xx / W - 0.5) + np.sin(style.light_angle) * (yy / H - 0.5))
-        light = style.gain * (1.0 + style.light_gradient * 2.0 * ramp)
-        img = img * light[..., None] * np.asarray(style.tint, np.float32)[None, None]
-        if style.defocus_px > 0.05:
-            img = cv2.GaussianBlur(img, (0, 0), style.defocus_px)
-        if style.noise_sigma > 0:
-            img = img + rng.normal(0.0, style.noise_sigma, img.shape).astype(np.float32)
-        out = np.clip(np.round(img), 0, 255).astype(np.uint8)
-        if style.jpeg_quality > 0:
-            ok, buf = cv2.imencode(".jpg", cv2.cvtColor(out, cv2.COLOR_RGB2BGR),
-                                   [cv2.IMWRITE_JPEG_QUALITY, int(style.jpeg_quality)])
-            out = cv2.cvtColor(cv2.imdecode(buf, cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
-        return out
+        return apply_camera(canvas * 255.0, mask, style, rng)

@@ -15,6 +15,7 @@ from __future__ import annotations
 import contextlib
 import copy
 import json
+import logging
 import math
 import pathlib
 import time
@@ -31,12 +32,16 @@ from afrlift.vision.plots import plot_curves
 from afrlift.vision.preprocess import to_network_layout
 from afrlift.vision.train_config import RESUMABLE_CHANGES, TrainConfig
 
+log = logging.getLogger(__name__)
+
 
 @dataclass
 class TrainResult:
     """What a run produced: best test dice and its epoch, the history (one dict per epoch),
     paths of the best and last checkpoints and of the plots, the mixed-precision decision, and
-    the training time in wall seconds and in CPU seconds of this process."""
+    the training time in wall seconds and in CPU seconds of this process, and the optimizer
+    steps taken (``stopped_because``: "max_epochs", "step_budget", "early_stopping",
+    "time_limit" or "interrupted")."""
 
     best_dice: float
     best_epoch: int
@@ -50,6 +55,7 @@ class TrainResult:
     train_seconds: float
     n_parameters: int
     train_cpu_seconds: float = 0.0
+    steps_done: int = 0
 
 
 def soft_dice_loss(logits: torch.Tensor, target: torch.Tensor, eps: float = 1.0) -> torch.Tensor:
@@ -191,6 +197,7 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
     history: list[dict] = []
     start_epoch, best_dice, best_epoch, bad_epochs, train_seconds = 1, -1.0, 0, 0, 0.0
     cpu_seconds = 0.0
+    steps_done = 0
     amp_info: dict = {}
 
     last_path, best_path = out / "last.pt", out / "best.pt"
@@ -211,6 +218,7 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
         best_dice, best_epoch = float(state["best_dice"]), int(state["best_epoch"])
         bad_epochs, train_seconds = int(state["bad_epochs"]), float(state["train_seconds"])
         cpu_seconds = float(state.get("train_cpu_seconds", 0.0))
+        steps_done = int(state.get("steps_done", 0))
         amp_info = dict(state["amp"])
 
     # mixed precision decision
@@ -253,10 +261,17 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
     epochs_iter = range(start_epoch, config.epochs + 1)
     if start_epoch > 1 and bad_epochs >= config.patience:
         epochs_iter, stopped = range(0), "early_stopping"
+    elif config.steps and steps_done >= config.steps:
+        epochs_iter, stopped = range(0), "step_budget"
+    log.info("train %s: %s", config.model, json.dumps({**config.to_dict(), "n_parameters": n_params,
+                                                       "amp": amp_info.get("dtype")}))
     epochs_this_call = 0
     for epoch in epochs_iter:
         if max_epochs_this_call is not None and epochs_this_call >= max_epochs_this_call:
             stopped = "interrupted"
+            break
+        if config.steps and steps_done >= config.steps:
+            stopped = "step_budget"
             break
         epochs_this_call += 1
         spent = cpu_seconds if use_cpu_clock else train_seconds
@@ -278,6 +293,13 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
             batches = tqdm(batches, desc=f"epoch {epoch}/{config.epochs}", leave=False)
         cut = False
         for i in batches:
+            if config.steps and steps_done >= config.steps:
+                cut = True
+                break
+            if config.lr_schedule == "cosine_steps":
+                frac = steps_done / config.steps
+                for group in opt.param_groups:
+                    group["lr"] = config.lr_min + (config.lr - config.lr_min) * 0.5 * (1 + math.cos(math.pi * frac))
             if time_sched:
                 now = clock(t0, c0)
                 if seen:
@@ -316,6 +338,7 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
             scaler.update()
             total += float(loss.detach()) * len(idx)
             seen += len(idx)
+            steps_done += 1
         lr_now = opt.param_groups[0]["lr"]
         te0, tc0 = time.perf_counter(), time.process_time()
         test_loss, scores = evaluate(model, x_test, y_test, batch_size=max(config.batch_size, 16),
@@ -338,6 +361,7 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
         cpu_seconds += cpu_s
         last_epoch_s = cpu_s if use_cpu_clock else wall_s
         row["epoch_images"] = seen
+        row["steps_done"] = steps_done
         row["epoch_seconds"] = wall_s
         row["train_seconds"] = train_seconds
         row["epoch_cpu_seconds"] = cpu_s
@@ -353,13 +377,18 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
                  "scheduler_state": sched.state_dict(), "scaler_state": scaler.state_dict(),
                  "epoch": epoch, "best_dice": best_dice, "best_epoch": best_epoch,
                  "bad_epochs": bad_epochs, "train_seconds": train_seconds,
-                 "train_cpu_seconds": cpu_seconds, "history": history,
+                 "train_cpu_seconds": cpu_seconds, "steps_done": steps_done, "history": history,
                  "train_config": config.to_dict(), "preprocess": {"median_ksize": config.median_ksize},
                  "threshold": config.threshold, "image_size": list(x_train.shape[-2:]), "amp": amp_info}
         if improved:
             save_checkpoint(best_path, state)
         save_checkpoint(last_path, state)
         write_text_atomic(out / "history.json", json.dumps(history, indent=1))
+        log.info("epoch %d: losses/train %.4f losses/test %.4f test/dice %.4f%s steps %d lr %.2e "
+                 "(%.1f s, %.1f CPU s per thread)", epoch, row["train_loss"], test_loss, scores.dice,
+                 "".join(f" {k.replace('_dice', '')}/dice {v:.4f}" for k, v in row.items()
+                         if k.endswith("_dice") and k.split("_")[0] in extra),
+                 steps_done, lr_now, wall_s, cpu_s)
         if config.progress:
             from tqdm import tqdm
             tqdm.write(f"epoch {epoch}: train loss {row['train_loss']:.4f} test loss {test_loss:.4f} "
@@ -370,10 +399,11 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
             stopped = "early_stopping"
             break
         if cut:
-            stopped = "time_limit"
+            stopped = "step_budget" if config.steps and steps_done >= config.steps else "time_limit"
             break
     plots = plot_curves(history, out, config.model.upper()) if history else ("", "")
     return TrainResult(best_dice=best_dice, best_epoch=best_epoch, epochs_run=len(history),
                        stopped_because=stopped, history=history, best_checkpoint=best_path,
                        last_checkpoint=last_path, plots=plots, amp=amp_info,
-                       train_seconds=train_seconds, n_parameters=n_params, train_cpu_seconds=cpu_seconds)
+                       train_seconds=train_seconds, n_parameters=n_params, train_cpu_seconds=cpu_seconds,
+                       steps_done=steps_done)

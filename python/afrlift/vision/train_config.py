@@ -1,10 +1,13 @@
 """TrainConfig: every hyperparameter of a segmentation training run (article Table 1).
 
 A frozen dataclass validated on construction; a bad value raises ValueError naming the key,
-the value and the allowed range. Defaults are the article's UNET run at laptop scale (a
-width-8 UNET, batch 4, lr 2e-3 annealed over a 300 s CPU-time budget, no median filter at
-320 x 208: see docs/vision.md for the measurements behind each); ``TrainConfig.article_unet()``
-/ ``article_transunet()`` give Table 1.
+the value and the allowed range. Defaults are the article's UNET at laptop scale (a width-8
+UNET, batch 4, lr 2e-3 annealed over a budget of optimizer steps, no median filter: see
+docs/vision.md for the measurements behind each); ``TrainConfig.article_unet()`` /
+``article_transunet()`` give Table 1.
+
+The budget of a run is counted in optimizer steps (``steps``) or epochs, never in seconds, so
+the same config trains the same network on any machine; ``time_limit_s`` is only a safety cap.
 """
 from __future__ import annotations
 
@@ -15,7 +18,7 @@ from afrlift.vision._checks import check_choice, check_range
 from afrlift.vision.models import MODELS
 from afrlift.vision.preprocess import MEDIAN_KSIZES
 
-LR_SCHEDULES = ("cosine", "step", "plateau", "constant", "cosine_time")
+LR_SCHEDULES = ("cosine", "step", "plateau", "constant", "cosine_steps", "cosine_time")
 AMP_MODES = ("auto", "on", "off")
 DEVICES = ("auto", "cpu", "cuda")
 TIME_CLOCKS = ("wall", "cpu")
@@ -26,12 +29,14 @@ class TrainConfig:
     """One training run.
 
     model: "unet" or "transunet"; model_kwargs: keyword arguments of that class.
-    epochs: most epochs to run (early stopping may end sooner).
+    epochs: most epochs to run (early stopping or ``steps`` may end sooner).
+    steps: the run's budget in optimizer steps (0: none, ``epochs`` bounds it): training ends
+        after this many steps, mid-epoch if need be (that epoch is then evaluated and recorded).
     batch_size: images per step (Table 1: 8).
     lr: Adam's starting learning rate (Table 1: 1e-3 UNET, 1e-4 TransUNET).
     lr_schedule: "cosine" (to lr_min over ``epochs``), "step" (× lr_gamma every lr_step epochs),
-        "plateau" (× lr_gamma when test dice stalls lr_step epochs), "constant", "cosine_time"
-        (cosine to lr_min over the ``time_limit_s`` seconds of training, set every step: a run
+        "plateau" (× lr_gamma when test dice stalls lr_step epochs), "constant", "cosine_steps"
+        (cosine to lr_min over the ``steps`` budget, set every step), "cosine_time" (cosine to lr_min over the ``time_limit_s`` seconds of training, set every step: a run
         cut short by the time limit on a loaded machine still anneals; the lr then depends on
         measured times, so a resumed run is not bit-identical to an uninterrupted one).
     lr_min, lr_gamma, lr_step: schedule parameters.
@@ -60,7 +65,9 @@ class TrainConfig:
     seed: seeds initialisation, shuffling, flips and dropout (epoch by epoch, so a resumed run
         continues exactly as an uninterrupted one).
     time_limit_s: stop before an epoch that would end after this many seconds of training
-        (0: no limit); counted across resumes.
+        (0: no limit); counted across resumes. With a ``steps`` budget this is a safety cap
+        only (a run it stops is recorded as stopped by "time_limit": its network then depends
+        on the machine).
     time_clock: what ``time_limit_s`` (and "cosine_time") counts: "wall" seconds, or "cpu":
         CPU seconds of this process divided by ``num_threads``, i.e. about the wall time of the
         run on ``num_threads`` cores of its own. On a machine shared with other jobs the wall
@@ -73,9 +80,10 @@ class TrainConfig:
     model: str = "unet"
     model_kwargs: dict = field(default_factory=lambda: {"width": 8})
     epochs: int = 30
+    steps: int = 2400
     batch_size: int = 4
     lr: float = 2e-3
-    lr_schedule: str = "cosine_time"
+    lr_schedule: str = "cosine_steps"
     lr_min: float = 1e-5
     lr_gamma: float = 0.5
     lr_step: int = 5
@@ -93,7 +101,7 @@ class TrainConfig:
     device: str = "auto"
     num_threads: int = 2
     seed: int = 0
-    time_limit_s: float = 300.0
+    time_limit_s: float = 1800.0
     time_clock: str = "cpu"
     threshold: float = 0.5
     progress: bool = True
@@ -106,6 +114,7 @@ class TrainConfig:
         for key in self.model_kwargs:
             check_choice(f"TrainConfig.model_kwargs key for {self.model}", key, sorted(allowed))
         check_range("TrainConfig.epochs", self.epochs, 1, 100_000, integer=True)
+        check_range("TrainConfig.steps", self.steps, 0, 100_000_000, integer=True)
         check_range("TrainConfig.batch_size", self.batch_size, 1, 4096, integer=True)
         check_range("TrainConfig.lr", self.lr, 0.0, 1.0, lo_open=True)
         check_choice("TrainConfig.lr_schedule", self.lr_schedule, LR_SCHEDULES)
@@ -139,6 +148,9 @@ class TrainConfig:
         check_choice("TrainConfig.time_clock", self.time_clock, TIME_CLOCKS)
         check_range("TrainConfig.threshold", self.threshold, 0.0, 1.0, lo_open=True, hi_open=True)
         check_choice("TrainConfig.progress", self.progress, (True, False))
+        if self.lr_schedule == "cosine_steps" and not self.steps:
+            raise ValueError("TrainConfig.lr_schedule 'cosine_steps' needs TrainConfig.steps > 0, "
+                             f"got {self.steps!r}")
         if self.lr_schedule == "cosine_time" and not self.time_limit_s:
             raise ValueError("TrainConfig.lr_schedule 'cosine_time' needs TrainConfig.time_limit_s > 0, "
                              f"got {self.time_limit_s!r}")
@@ -163,14 +175,14 @@ class TrainConfig:
     @classmethod
     def article_unet(cls) -> "TrainConfig":
         """Table 1, UNET: width 64, batch 8, 30 epochs, lr 1e-3, Adam, BCE."""
-        return cls(model="unet", model_kwargs={"width": 64}, epochs=30, batch_size=8, lr=1e-3,
+        return cls(model="unet", model_kwargs={"width": 64}, epochs=30, steps=0, batch_size=8, lr=1e-3,
                    lr_schedule="cosine", median_ksize=3, time_limit_s=0.0, time_clock="wall",
                    num_threads=16)
 
     @classmethod
     def article_transunet(cls) -> "TrainConfig":
         """Table 1, TransUNET: default size, batch 8, 68 epochs, lr 1e-4."""
-        return cls(model="transunet", model_kwargs={}, epochs=68, batch_size=8, lr=1e-4,
+        return cls(model="transunet", model_kwargs={}, epochs=68, steps=0, batch_size=8, lr=1e-4,
                    lr_min=1e-6, lr_schedule="cosine", median_ksize=3, time_limit_s=0.0,
                    time_clock="wall", num_threads=16)
 
