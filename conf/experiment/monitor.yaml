@@ -9,8 +9,5 @@
 # group gives the window's reward window and red region, the reward group Eq. (1)'s constants.
 experiment_name: monitor
 stages: [monitor]
-monitor:
-  input: ???
-  checkpoint: ???
-  window_corners: ???
+monitor:               # input, checkpoint and window_corners have no default: give them
   belt_speed: 1.0

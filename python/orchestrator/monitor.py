@@ -10,7 +10,7 @@ from __future__ import annotations
 import logging
 import pathlib
 from dataclasses import dataclass, field
-from typing import List, Optional
+from typing import Any, List, Optional
 
 log = logging.getLogger("orchestrator")
 
@@ -23,7 +23,7 @@ class MonitorSchema:
     """A video file, a folder of images or a stream URL."""
     checkpoint: str = ""
     """Segmenter checkpoint (best.pt)."""
-    window_corners: List[List[float]] = field(default_factory=list)
+    window_corners: List[Any] = field(default_factory=list)
     """The window's corners in camera pixels: top-left, top-right, bottom-right, bottom-left."""
     width: Optional[int] = None
     """Segmenter image width [px] (None: the checkpoint's training size)."""

@@ -18,6 +18,8 @@ from afrlift.vision.checkpoint import save_checkpoint
 from afrlift.vision.models import build_model
 from afrlift.vision.sprites import Sprite
 
+torch.set_num_threads(1)  # the test machine's cores are shared
+
 W, H = 200, 125                      # the window image: 0.8 m x 0.5 m at 250 px/m
 CAM = (480, 360)                     # the camera image (width, height)
 CORNERS = ((70.0, 40.0), (430.0, 62.0), (405.0, 318.0), (95.0, 300.0))   # TL, TR, BR, BL
@@ -145,7 +147,7 @@ def test_monitor_masks_of_a_perspective_video_match_the_warped_ground_truth(tmp_
     agree = frame_agreement(masks, truth, regions, 1.2)
     assert agree.same_branch == 1.0 and agree.mean_abs_reward_diff < 0.01
     # every output exists and the overlay video has every frame
-    for p in (res.overlay_video, res.plot, res.report, res.summary, *res.samples):
+    for p in (res.overlay_video, res.plot, res.report, res.summary, res.figure, *res.samples):
         assert pathlib.Path(p).is_file(), p
     cap = cv2.VideoCapture(str(res.overlay_video))
     n = 0

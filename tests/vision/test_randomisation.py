@@ -32,7 +32,7 @@ def test_training_and_shifted_ranges_are_disjoint_on_every_axis():
         assert abs(np.log(a.gain)) <= 0.30 <= abs(np.log(b.gain))
         assert abs(a.rotation_deg) <= 3.0 <= abs(b.rotation_deg)
         assert abs(np.log(a.gamma)) <= 0.25 <= abs(np.log(b.gamma))
-        assert a.jpeg_quality >= 50 > b.jpeg_quality and a.distractors <= 4 < b.distractors
+        assert a.jpeg_quality >= 70 > b.jpeg_quality and a.distractors <= 4 < b.distractors
     with pytest.raises(ValueError, match=r"StyleRanges.glare\[1\] must be a number in \[0.0, 0.9\]"):
         StyleRanges(**{**tr.__dict__, "glare": (0.0, 1.5)})
 

@@ -136,3 +136,27 @@ def write_report(path: pathlib.Path, summary: dict, samples: Sequence[str], plot
             f"<h2>Frames (mask cyan, window white, reward window green, red region red)</h2>{imgs}"
             f"</body></html>")
     write_text_atomic(path, page)
+
+
+def figure19(path: pathlib.Path, panels: Sequence[tuple[str, np.ndarray, np.ndarray, np.ndarray]]) -> None:
+    """The article's Fig. 19 for a real camera: per sample frame, the camera frame with the
+    overlay, the window as the segmenter sees it (after the homography) and its mask."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from afrlift._atomic import atomic_path
+    n = max(1, len(panels))
+    fig, axes = plt.subplots(n, 3, figsize=(10, 3.2 * n), squeeze=False,
+                             gridspec_kw={"width_ratios": [2, 1, 1]})
+    for r, (label, overlay, window, mask) in enumerate(panels):
+        for c, (img, title) in enumerate(((overlay, f"{label}: camera + overlay"), (window, "window (homography)"),
+                                          (mask, "segmenter mask"))):
+            axes[r, c].imshow(img, cmap=None if img.ndim == 3 else "gray")
+            axes[r, c].set_title(title, fontsize=9)
+            axes[r, c].axis("off")
+    fig.suptitle("Fig. 19: the segmenter on the camera's frames", fontsize=10)
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as fh:
+            fig.savefig(fh, format="png", dpi=100)
+    plt.close(fig)

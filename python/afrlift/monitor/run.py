@@ -13,7 +13,8 @@ from afrlift._atomic import write_text_atomic
 from afrlift.monitor.config import MonitorConfig
 from afrlift.monitor.frame_terms import frame_terms
 from afrlift.monitor.homography import WindowHomography
-from afrlift.monitor.outputs import OverlayVideo, draw_overlay, plot_terms, write_report, write_terms_csv
+from afrlift.monitor.outputs import (OverlayVideo, draw_overlay, figure19, plot_terms, write_report,
+                                     write_terms_csv)
 from afrlift.monitor.source import frame_source, probe
 from afrlift.reward import regions_for_mask
 from afrlift.vision._files import write_png
@@ -44,6 +45,7 @@ class MonitorResult:
     report: pathlib.Path
     summary: pathlib.Path
     samples: tuple[pathlib.Path, ...]
+    figure: pathlib.Path | None = None
 
     def to_dict(self) -> dict:
         return {k: (str(v) if isinstance(v, pathlib.Path) else [str(s) for s in v] if k == "samples" else v)
@@ -89,6 +91,7 @@ def run_monitor(config: MonitorConfig, out_dir, *, segmenter=None) -> MonitorRes
         if expected and config.samples else set(range(config.samples))
     rows: list[dict] = []
     samples: list[pathlib.Path] = []
+    panels: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]] = []
     seg_cpu = 0.0
     batch: list[tuple[int, np.ndarray, np.ndarray]] = []
 
@@ -98,7 +101,7 @@ def run_monitor(config: MonitorConfig, out_dir, *, segmenter=None) -> MonitorRes
         c0 = time.process_time()
         masks = np.asarray(segmenter.predict(windows), bool)
         seg_cpu += time.process_time() - c0
-        for (src_idx, cam, _), mask, terms in zip(batch, masks, frame_terms(masks, regions, config.belt_speed,
+        for (src_idx, cam, window), mask, terms in zip(batch, masks, frame_terms(masks, regions, config.belt_speed,
                                                                              config.reward)):
             k = len(rows)
             rows.append({"frame": k, "source_index": src_idx, "time_s": src_idx / fps,
@@ -113,6 +116,7 @@ def run_monitor(config: MonitorConfig, out_dir, *, segmenter=None) -> MonitorRes
                 p = out / "samples" / f"frame_{k:05d}.png"
                 write_png(p, overlay)
                 samples.append(p)
+                panels.append((f"frame {k}", overlay, window, mask))
         batch.clear()
 
     try:
@@ -131,6 +135,8 @@ def run_monitor(config: MonitorConfig, out_dir, *, segmenter=None) -> MonitorRes
     video.close()
     write_terms_csv(out / "terms.csv", rows)
     plot_terms(out / "reward.png", rows, config.reward.red_threshold)
+    if panels:
+        figure19(out / "fig19_monitor.png", panels)
     rewards = np.array([r["reward"] for r in rows])
     result = MonitorResult(
         n_frames=len(rows), image_size=(height, width), fps=float(fps), mean_reward=float(rewards.mean()),
@@ -139,13 +145,15 @@ def run_monitor(config: MonitorConfig, out_dir, *, segmenter=None) -> MonitorRes
         mean_red_fraction=float(np.mean([r["red_fraction"] for r in rows])),
         segmenter_ms_per_frame=1e3 * seg_cpu / len(rows), masks_dir=masks_dir, overlay_video=video.path,
         terms_csv=out / "terms.csv", plot=out / "reward.png", report=out / "report.html",
-        summary=out / "summary.json", samples=tuple(samples))
+        summary=out / "summary.json", samples=tuple(samples),
+        figure=out / "fig19_monitor.png" if panels else None)
     summary = {"input": config.input, "checkpoint": config.checkpoint, "frames": len(rows),
                "image_size (h, w)": list(result.image_size), "fps": result.fps,
                "window_corners": [list(c) for c in config.window_corners], "belt_speed": config.belt_speed,
                "mean R": round(result.mean_reward, 4), "branches": result.branches,
                "mean share": round(result.mean_share, 4), "mean red-region share": round(result.mean_red_fraction, 4),
                "segmenter CPU ms per frame": round(result.segmenter_ms_per_frame, 2)}
-    write_report(out / "report.html", summary, [str(p.relative_to(out)) for p in samples], "reward.png")
+    write_report(out / "report.html", summary, [str(p.relative_to(out)) for p in samples]
+                 + (["fig19_monitor.png"] if panels else []), "reward.png")
     write_text_atomic(out / "summary.json", json.dumps(result.to_dict(), indent=1))
     return result

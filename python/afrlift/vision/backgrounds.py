@@ -8,7 +8,8 @@ builds up on a cement plant's casing), ``dusty`` (a surface of any colour under 
 dust, thicker in streaks and at the bottom), ``noise`` (procedural multi-scale noise of one or
 two random hues at random contrast, from near-uniform colour to busy texture),
 ``painted`` (coloured paint with wear down to the steel), ``rusty`` (brown-orange corrosion
-patches). Training uses the first six (many families, any hue, many textures: domain
+patches). The coloured training families (stained, dusty, noise) take 40 % of their colours
+from the hues of wood (hard negatives: casing that looks like the material). Training uses the first six (many families, any hue, many textures: domain
 randomisation); the shifted test set uses painted and rusty, textures it has never seen.
 Output: float32 RGB (H, W, 3) in 0..255.
 """
@@ -47,9 +48,22 @@ def _bolts(img: np.ndarray, rng: np.random.Generator, shade: float) -> None:
         cv2.circle(img, (x, y), r, (shade, shade, shade), -1, cv2.LINE_AA)
 
 
-def _hsv_colour(rng: np.random.Generator, sat: tuple[float, float], val: tuple[float, float]) -> np.ndarray:
-    """An RGB colour (3,) float32 of a uniformly random hue."""
-    hsv = np.array([[[rng.uniform(0, 180), rng.uniform(*sat), rng.uniform(*val)]]], np.uint8)
+# hues of wood (orange to brown) on OpenCV's 0..180 scale: casing of the material's colour is
+# where a segmenter fails (rust, brown dust, primer), so the coloured families draw a share of
+# their colours from this band as hard negatives
+MATERIAL_HUES = (5.0, 25.0)
+MATERIAL_LIKE_SHARE = 0.4
+
+
+def _hsv_colour(rng: np.random.Generator, sat: tuple[float, float], val: tuple[float, float],
+                material_like: float = MATERIAL_LIKE_SHARE) -> np.ndarray:
+    """An RGB colour (3,) float32: with probability ``material_like`` of a wood hue (and
+    saturated), else of a uniformly random hue."""
+    if rng.random() < material_like:
+        hsv = np.array([[[rng.uniform(*MATERIAL_HUES), rng.uniform(max(sat[0], 80), max(sat[1], 200)),
+                          rng.uniform(*val)]]], np.uint8)
+    else:
+        hsv = np.array([[[rng.uniform(0, 180), rng.uniform(*sat), rng.uniform(*val)]]], np.uint8)
     return cv2.cvtColor(hsv, cv2.COLOR_HSV2RGB)[0, 0].astype(np.float32)
 
 
@@ -90,8 +104,7 @@ def casing_background(family: str, seed: int, height: int, width: int) -> np.nda
         level = rng.uniform(45, 140)
         img = np.full((h, w, 3), level, np.float32) * (1 + 0.08 * big + 0.04 * _streaks(rng, h, w, True))[..., None]
         for _ in range(int(rng.integers(1, 4))):   # blotches, each of its own hue
-            hsv = np.array([[[rng.uniform(0, 180), rng.uniform(40, 200), rng.uniform(50, 200)]]], np.uint8)
-            colour = cv2.cvtColor(hsv, cv2.COLOR_HSV2RGB)[0, 0].astype(np.float32)
+            colour = _hsv_colour(rng, (40, 200), (50, 200))
             cover = np.clip(_noise(rng, h, w, int(rng.integers(3, 9))) * 1.5 + rng.uniform(-0.6, 0.4), 0, 1)
             if rng.random() < 0.5:                 # drips run down
                 cover = cv2.blur(cover, (1, max(3, h // 6) | 1))

@@ -29,7 +29,7 @@ BACKGROUND_FAMILIES = ("steel", "dark_steel", "stained", "concrete", "dusty", "n
 """Casing looks (:mod:`afrlift.vision.backgrounds`); training uses the first six, the shifted
 set the last two."""
 
-STYLE_VERSION = 2
+STYLE_VERSION = 3
 """Changes whenever the same :class:`FrameStyle` or :class:`StyleRanges` renders other pixels
 (caches of rendered frames include it in their key)."""
 
@@ -123,8 +123,8 @@ class StyleRanges:
         return cls(backgrounds=("steel", "dark_steel", "stained", "concrete", "dusty", "noise"),
                    gain_change=(0.0, 0.30), tint_spread=(0.0, 0.10), warmth=(0.0, 0.15),
                    light_gradient=(0.0, 0.35), vignette=(0.0, 0.35), glare=(0.0, 0.35),
-                   exposure_s=(0.0, 0.003), shake_px=(0.0, 1.5), defocus_px=(0.0, 0.6),
-                   gamma_change=(0.0, 0.25), noise_sigma=(0.0, 7.0), jpeg_quality=(50, 95),
+                   exposure_s=(0.0, 0.002), shake_px=(0.0, 0.8), defocus_px=(0.0, 0.4),
+                   gamma_change=(0.0, 0.25), noise_sigma=(0.0, 5.0), jpeg_quality=(70, 95),
                    rotation_deg=(0.0, 3.0), scale_change=(0.0, 0.05), distractors=(0, 4))
 
     @classmethod
@@ -133,8 +133,8 @@ class StyleRanges:
         return cls(backgrounds=("painted", "rusty"),
                    gain_change=(0.30, 0.40), tint_spread=(0.10, 0.14), warmth=(0.15, 0.22),
                    light_gradient=(0.35, 0.50), vignette=(0.35, 0.50), glare=(0.35, 0.50),
-                   exposure_s=(0.003, 0.0045), shake_px=(1.5, 2.2), defocus_px=(0.6, 0.8),
-                   gamma_change=(0.25, 0.35), noise_sigma=(7.0, 10.0), jpeg_quality=(35, 49),
+                   exposure_s=(0.002, 0.004), shake_px=(0.8, 1.5), defocus_px=(0.4, 0.8),
+                   gamma_change=(0.25, 0.35), noise_sigma=(5.0, 9.0), jpeg_quality=(45, 69),
                    rotation_deg=(3.0, 5.0), scale_change=(0.05, 0.08), distractors=(5, 7))
 
     @classmethod
