@@ -30,6 +30,7 @@ from afrlift.pipeline.configs import (ContextsConfig, DatasetConfig, EvaluationC
                                       ModelSize, SweepConfig, VisionConfig)
 from afrlift.reward import RewardConfig
 from afrlift.vision import TrainConfig
+from orchestrator.monitor import MonitorSchema
 
 
 def _omega_type(t):
@@ -154,6 +155,8 @@ class Config:
     evaluation: EvaluationSchema = field(default_factory=EvaluationSchema)
     sweep: SweepSchema = field(default_factory=SweepSchema)
     paths: PathsSchema = field(default_factory=PathsSchema)
+    monitor: MonitorSchema = field(default_factory=MonitorSchema)
+    """A camera's video through the segmenter and Eq. (1) (stage "monitor", +experiment=monitor)."""
 
 
 def folder_name(value: str) -> str:

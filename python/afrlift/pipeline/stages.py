@@ -11,7 +11,9 @@ from afrlift.pipeline import agent, dataset, evaluation, fill, segmenter, sweep
 
 STAGES = (fill, dataset, segmenter, agent, evaluation, sweep)
 REPORT = "report"
-NAMES = tuple(s.NAME for s in STAGES) + (REPORT,)
+MONITOR = "monitor"
+"""A camera's video through the segmenter and Eq. (1) (:mod:`afrlift.monitor`): run alone."""
+NAMES = tuple(s.NAME for s in STAGES) + (REPORT, MONITOR)
 """Every name ``stages`` in the config may hold, in run order."""
 
 

@@ -20,6 +20,7 @@ import numpy as np
 from afrlift._cache_files import read_or_missing
 from afrlift.elevator import RunRecord
 from afrlift.hashing import content_key, sha256_file
+from afrlift.vision.frame_style import STYLE_VERSION
 from afrlift.vision.mask_files import read_masks, write_masks
 
 
@@ -41,7 +42,7 @@ class RenderSpec:
     def key_dict(self) -> dict:
         return {"w": self.width, "h": self.height, "sprites": self.sprites_per_material,
                 "sprite_seed": self.sprite_seed, "photos": list(self.photos), "style": self.style,
-                "seed": self.seed, "v": 1}
+                "seed": self.seed, "style_version": STYLE_VERSION, "v": 1}
 
     def bank(self):
         from afrlift.vision import folder_sprite_bank, procedural_sprite_bank
