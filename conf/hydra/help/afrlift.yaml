@@ -25,11 +25,14 @@ template: |
                    Table 4 and on random scenarios against a brute-force sweep
     sweep          speed sweeps of the outcome store (Appendix A): stages fill, sweep, report
     reward_sweep   reward constants over the stored records, run with -m
+    monitor        a camera's video (monitor.input, monitor.checkpoint, monitor.window_corners)
+                   through the segmenter and Eq. (1): masks, overlay video, per-frame CSV
 
   Main overrides:
-    scale=laptop|full            counts and sizes (laptop: two CPU cores; full: the article's)
+    scale=laptop|full|full_smoke|test   counts and sizes (laptop: two CPU cores; full: the article's)
     stages=[fill,dataset,...]    which stages run (fill, dataset, segmenter, a3c, evaluate,
-                                 sweep, report)
+                                 sweep, report; stages=[fill] alone pre-fills the store)
+    fill.backend=local|ray       where the records are simulated (fill.ray_address=auto|HOST:PORT)
     vision=unet|transunet        segmentation network
     vision.mask_source=truth     reward from the compositor's ground-truth masks (no network)
     material@materials.wood=...  material files (conf/material), psd=... (conf/psd)

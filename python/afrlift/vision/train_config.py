@@ -36,7 +36,7 @@ class TrainConfig:
     lr_schedule: "cosine" (to lr_min over ``epochs``), "step" (× lr_gamma every lr_step epochs),
         "plateau" (× lr_gamma when test dice stalls lr_step epochs), "constant", "cosine_steps"
         (cosine to lr_min over the ``steps`` budget, set every step), "cosine_time" (cosine to lr_min over the ``time_limit_s`` seconds of training, set every step: a run
-        cut short by the time limit on a loaded machine still anneals; the lr then depends on
+        cut short by the time limit still anneals; the lr then depends on
         measured times, so a resumed run is not bit-identical to an uninterrupted one).
     lr_min, lr_gamma, lr_step: schedule parameters.
     weight_decay: Adam's L2 term.
@@ -60,7 +60,7 @@ class TrainConfig:
         "auto" times a few bfloat16-autocast steps against float32 and keeps bf16 only if
         faster (recorded in the history); "on" forces bf16; "off" is float32 everywhere.
     device: "auto" (CUDA if available), "cpu" or "cuda".
-    num_threads: torch CPU threads (the laptop target is 2 shared cores).
+    num_threads: torch CPU threads (the laptop target is 2 cores).
     seed: seeds initialisation, shuffling, flips and dropout (epoch by epoch, so a resumed run
         continues exactly as an uninterrupted one).
     time_limit_s: stop before an epoch that would end after this many seconds of training
@@ -69,8 +69,8 @@ class TrainConfig:
         on the machine).
     time_clock: what ``time_limit_s`` (and "cosine_time") counts: "wall" seconds, or "cpu":
         CPU seconds of this process divided by ``num_threads``, i.e. about the wall time of the
-        run on ``num_threads`` cores of its own. On a machine shared with other jobs the wall
-        clock also counts their load, the CPU clock only this run's work. The history records
+        run on ``num_threads`` cores of its own. The wall clock also counts time spent waiting
+        for a core; the CPU clock only this run's work. The history records
         both (``epoch_seconds``, ``epoch_cpu_seconds``, and their sums).
     threshold: probability above which a pixel is material (for metrics and the Segmenter).
     progress: tqdm progress bars.
