@@ -13,7 +13,7 @@ share); infeasible points by outlet share, the direction a search should move in
   moves to the best improving neighbour, and halves the steps when none improves, until both
   are below one grid cell. It assumes nothing about the shape but finds a local best only.
 
-Both go through a :class:`~afrlift.control.outcome.StateEvaluator` (the same scores as the
+Both go through a :class:`~afrlift.control.state_evaluator.StateEvaluator` (the same scores as the
 agent's) and count the distinct states they needed (simulations, if not cached).
 """
 from __future__ import annotations
@@ -25,7 +25,7 @@ from typing import Sequence
 import numpy as np
 
 from afrlift.control.context import ElevatorContext
-from afrlift.control.outcome import StateEvaluator, StepOutcome
+from afrlift.control.state_evaluator import StateEvaluator, StepOutcome
 
 
 def rank(outcome: StepOutcome) -> tuple:
