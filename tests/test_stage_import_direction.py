@@ -11,7 +11,7 @@ import pytest
 import afrlift
 
 PKG = pathlib.Path(afrlift.__file__).parent
-ORDER = ("dem", "elevator", "vision", "reward", "control", "pipeline")
+ORDER = ("dem", "elevator", "vision", "reward", "monitor", "control", "pipeline")
 APP = ("hydra", "omegaconf", "orchestrator")
 
 

@@ -52,6 +52,7 @@ import numpy as np  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
+sys.path.insert(0, str(ROOT / "tools"))  # dem_cases, the cases the DEM tools share
 
 from afrlift.dem import Material, Rotation, Simulation, Translation  # noqa: E402
 from dem_cases import BOX_LAYERS, BOX_RADIUS, BOX_SPACING, box_state  # noqa: E402,F401

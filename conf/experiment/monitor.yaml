@@ -2,7 +2,7 @@
 # A camera's video through the segmenter and Eq. (1): masks, overlay video, reward terms per
 # frame (CSV and plot) and a report page, in <run dir>/monitor/.
 #   python -m orchestrator +experiment=monitor monitor.input=camera.mp4 \
-#     monitor.checkpoint=outputs/wood/<run>/segmenter/best.pt \
+#     monitor.checkpoint=outputs/wood/RUN/segmenter/best.pt \
 #     'monitor.window_corners=[[102,40],[598,52],[590,930],[95,921]]'
 # input: a video file, a folder of images or a stream URL; window_corners: the plexiglass
 # window's top-left, top-right, bottom-right, bottom-left corners in camera pixels. The scene

@@ -6,6 +6,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
+from afrlift.elevator import RunRecord
+
 from afrlift.control.known_problem import (GEOMETRY, DiscMasks, TableMeasure, contexts,  # noqa: F401
                                            outlet_share_table, red_fraction_table, start_scenarios)
 

@@ -44,8 +44,8 @@ def test_each_stage_module_imports_only_the_stages_before_it():
                 assert order.index(node.module) < k, f"{stage.__name__} imports {node.module}"
 
 
-def test_stage_names_keep_the_config_spelling_and_end_with_the_report():
-    assert NAMES == ("fill", "dataset", "segmenter", "a3c", "evaluate", "sweep", "report")
+def test_stage_names_keep_the_config_spelling_and_end_with_the_report_then_the_monitor():
+    assert NAMES == ("fill", "dataset", "segmenter", "a3c", "evaluate", "sweep", "report", "monitor")
 
 
 def test_a_stage_asked_for_alone_brings_what_it_reads_in_order(tmp_path):

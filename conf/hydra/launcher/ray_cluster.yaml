@@ -1,6 +1,5 @@
-# Sweeps on Ray: Hydra's Ray launcher, one Ray task per job. Install it with
-#   pip install hydra-ray-launcher "cloudpickle>=3"
-# (it pins cloudpickle<3 for its AWS mode; joblib, of the local launcher, needs >=3).
+# Sweeps on Ray: Hydra's Ray launcher, one Ray task per job. It needs the PyPI packages
+# hydra-ray-launcher and cloudpickle>=3, installed together (the launcher pins cloudpickle<3 for its AWS mode; joblib, of the local launcher, needs >=3).
 #   python -m orchestrator -m +experiment=reward_sweep hydra/launcher=ray_cluster \
 #       hydra.launcher.ray.init.address=auto
 # address null starts Ray on this machine; 'auto' or a head's host:port joins a running cluster.
