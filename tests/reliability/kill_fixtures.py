@@ -82,12 +82,13 @@ class _SlowEnv:
         return self.env.step(action)
 
 
-def a3c(run_dir: str, episodes: int, delay: float = 0.0, start_method: str = "spawn") -> dict:
+def a3c(run_dir: str, episodes: int, delay: float = 0.0, start_method: str = "spawn",
+        checkpoint_every: int = 3) -> dict:
     from afrlift.control.known_problem import DiscMasks, TableMeasure, contexts
 
     from afrlift.control import EnvFactory
     from afrlift.control.a3c import A3CConfig, A3CTrainer
-    cfg = A3CConfig(processes=2, episodes_per_process=episodes, checkpoint_every=3, seed=1,
+    cfg = A3CConfig(processes=2, episodes_per_process=episodes, checkpoint_every=checkpoint_every, seed=1,
                      start_method=start_method)
     fac = SlowEnvFactory(EnvFactory(TableMeasure(), DiscMasks(), contexts()), delay)
     return A3CTrainer(cfg, fac, run_dir).train(resume=True)

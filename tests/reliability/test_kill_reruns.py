@@ -51,9 +51,11 @@ def test_fill_workers_store_the_record_in_hand_and_end_when_the_run_is_killed(tm
 
 @pytest.mark.slow
 def test_a3c_rerun_after_kill_logs_every_episode_once_and_counts_agree(tmp_path):
-    run_dir, episodes = tmp_path / "a3c", 16
-    run = start_python(f"import kill_fixtures; kill_fixtures.a3c({str(run_dir)!r}, {episodes}, 0.01)",
-                       log=tmp_path / "run.log")
+    # checkpoints 10 episodes apart: the rows logged between two of them outgrow the log's
+    # write buffer, so the file holds rows after the checkpoint that the resume must cut
+    run_dir, episodes = tmp_path / "a3c", 24
+    run = start_python(f"import kill_fixtures; kill_fixtures.a3c({str(run_dir)!r}, {episodes}, 0.02, "
+                       f"checkpoint_every=10)", log=tmp_path / "run.log")
     ck_path, steps_csv = run_dir / "checkpoint.pt", run_dir / "steps.csv"
 
     def rows_after_a_checkpoint():
@@ -69,7 +71,7 @@ def test_a3c_rerun_after_kill_logs_every_episode_once_and_counts_agree(tmp_path)
     done_at_kill = load_a3c_checkpoint(ck_path)["progress"]["episodes_done"]
     assert sum(done_at_kill) < 2 * episodes
 
-    summary = kill_fixtures.a3c(str(run_dir), episodes)
+    summary = kill_fixtures.a3c(str(run_dir), episodes, checkpoint_every=10)
     eps = read_csv(run_dir / "episodes.csv")
     steps = read_csv(steps_csv)
     pairs = sorted((int(r["rank"]), int(r["episode"])) for r in eps)

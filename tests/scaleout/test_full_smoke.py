@@ -33,6 +33,7 @@ def _check_outputs(out: pathlib.Path) -> None:
     assert cfg["rl"]["a3c"]["processes"] == 10
     st = json.loads((out / "metrics.json").read_text())["stages"]
     assert set(st) >= {"fill", "dataset", "segmenter", "a3c", "evaluate"}
-    assert st["fill"]["simulated"] == 2
+    # two speeds for each training context of the experiment
+    assert st["fill"]["simulated"] == 2 * max(1, len(cfg["rl"]["contexts"]["psds"]))
     assert st["segmenter"]["n_parameters"] == 31_037_633 and st["segmenter"]["epochs_run"] == 1
     assert (out / "report.html").stat().st_size > 0
