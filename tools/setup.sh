@@ -26,6 +26,6 @@ PY="$VENV/bin/python"
 # torch is declared as a range so a user's CUDA or newer build is kept; only where none is
 # importable does the set-up install the CPU build that lies on the machine's disk.
 "$PY" -c 'import torch' 2>/dev/null || "$PY" -m pip install -q --disable-pip-version-check "torch==2.13.0"
-"$PY" -m pip install -q --disable-pip-version-check -e ".[test,sb3,ray,submitit]"
+"$PY" -m pip install -q --disable-pip-version-check -e ".[test,sb3,ray,submitit,tensorboard]"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j "$(nproc)" >/dev/null
