@@ -57,11 +57,11 @@ def test_config_reference_lists_every_key_once():
 def test_allowed_range_is_the_validators_own_bound():
     from afrlift.elevator import SceneConfig
     from afrlift.vision import TrainConfig
-    # SceneConfig.pulley_radius: check_range(..., 0.05, 3.0); TrainConfig.threshold: (0, 1).
+    # SceneConfig.pulley_radius: require_real(..., 0.05, 3.0); TrainConfig.threshold: (0, 1).
     assert gen.allowed_range(SceneConfig, "pulley_radius", float) == "[0.05, 3.0]"
     assert gen.allowed_range(SceneConfig, "mode", str) == "one of ('head', 'full')"
     assert gen.allowed_range(TrainConfig, "threshold", float) == "(0.0, 1.0)"
-    with pytest.raises(ValueError, match=r"pulley_radius = 9 is outside the allowed range \[0.05, 3.0\]"):
+    with pytest.raises(ValueError, match=r"pulley_radius' = 9 is not allowed; allowed: \[0.05, 3.0\]"):
         SceneConfig(pulley_radius=9)
 
 

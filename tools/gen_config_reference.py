@@ -29,6 +29,8 @@ import types
 import typing
 from pathlib import Path
 
+from afrlift.validation import InvalidValue
+
 REPO = Path(__file__).resolve().parents[1]
 OUTPUT = REPO / "docs" / "reference" / "config.md"
 
@@ -190,6 +192,10 @@ def allowed_range(cls: type, name: str, hint) -> str:
     for probe in _probes(hint):
         try:
             cls(**{name: probe})
+        except InvalidValue as err:            # the validation helper keeps the parts apart
+            if err.key != name:
+                continue                      # another field's check fired first
+            return _short_allowed(" ".join(err.allowed.split()))
         except (ValueError, TypeError) as err:
             text = " ".join(str(err).split())
             owner = rf"(?<![\w.])(?:\w+\.)?{re.escape(name)}\b"
@@ -200,16 +206,20 @@ def allowed_range(cls: type, name: str, hint) -> str:
             rest = re.sub(r"^\s*=\s*" + re.escape(repr(probe)), "", rest)
             rest = re.sub(r",? got .*$", "", rest).strip(" ,;")
             rest = re.sub(r"^\w+ = \S+ ", "", rest)    # a second key the message names
-            rest = re.sub(r"^(?:a number|an integer) in ", "", rest)
             for prefix in _PREFIXES:
                 if rest.startswith(prefix):
                     rest = rest[len(prefix):]
                     break
-            rest = rest.replace("one of (True, False)", "true or false")
-            return short_numbers(rest.strip())
+            return _short_allowed(rest)
         except Exception:                     # noqa: BLE001 - a probe that breaks elsewhere
             continue
     return ""
+
+
+def _short_allowed(text: str) -> str:
+    """The allowed values as the table shows them: the range alone for a number."""
+    text = re.sub(r"^(?:a number|an integer|integer) in ", "", text.strip())
+    return short_numbers(text.replace("one of (True, False)", "true or false").strip())
 
 
 # --- the walk --------------------------------------------------------------------------------

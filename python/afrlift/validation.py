@@ -55,3 +55,41 @@ def is_path_name(value: Any) -> bool:
     import re
     return isinstance(value, str) and re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,127}", value) is not None \
         and ".." not in value
+
+
+def is_one_of(value: Any, options) -> bool:
+    """``value`` is one of ``options`` (compared with ``==``, as ``in`` does)."""
+    return value in tuple(options)
+
+
+def interval(lo: float, hi: float, *, lo_open: bool = False, hi_open: bool = False) -> str:
+    """The range [lo, hi] as text for ``allowed``, with '(' or ')' at an open end."""
+    return f"{'(' if lo_open else '['}{lo}, {hi}{')' if hi_open else ']'}"
+
+
+def require_real(owner: str, key: str, value: Any, lo: float, hi: float, *,
+                 lo_open: bool = False, hi_open: bool = False) -> None:
+    """Raise :class:`InvalidValue` unless ``value`` is a finite real in the range (see
+    :func:`is_real`); ``allowed`` is the range itself, so the message and the check share
+    their bounds."""
+    require(is_real(value, lo, hi, lo_open=lo_open, hi_open=hi_open), owner, key, value,
+            interval(lo, hi, lo_open=lo_open, hi_open=hi_open))
+
+
+def require_int(owner: str, key: str, value: Any, lo: int, hi: int) -> None:
+    """Raise :class:`InvalidValue` unless ``value`` is an integer in [lo, hi] (see :func:`is_int`)."""
+    require(is_int(value, lo, hi), owner, key, value, f"an integer in [{lo}, {hi}]")
+
+
+def require_one_of(owner: str, key: str, value: Any, options) -> None:
+    """Raise :class:`InvalidValue` unless ``value`` is one of ``options``."""
+    require(is_one_of(value, options), owner, key, value, f"one of {tuple(options)}")
+
+
+def require_known_keys(owner: str, mapping, known) -> None:
+    """Raise :class:`InvalidValue` naming the keys of ``mapping`` that are not in ``known``
+    (a config built from a mapping rejects a misspelt key instead of ignoring it)."""
+    known = sorted(known)
+    unknown = sorted(set(mapping) - set(known))
+    require(not unknown, owner, ", ".join(map(str, unknown)), [mapping[k] for k in unknown],
+            f"known keys only (unknown key(s) {unknown}); the keys are {known}")

@@ -39,12 +39,12 @@ def test_infeed_feed_velocity_to_mass_flow_and_units():
 def test_infeed_rejects_unknown_unit_and_non_positive_value():
     with pytest.raises(ValueError, match="Infeed.unit"):
         Infeed(1.0, "l/min")
-    with pytest.raises(ValueError, match=r"Infeed.value = 0"):
+    with pytest.raises(ValueError, match=r"Infeed.value' = 0"):
         Infeed(0.0)
 
 
 def test_material_rejects_out_of_range_values_naming_them():
-    with pytest.raises(ValueError, match=r"MaterialConfig.restitution = 1.5 .*\[0.01, 1.0\]"):
+    with pytest.raises(ValueError, match=r"MaterialConfig.restitution' = 1.5 .*\[0.01, 1.0\]"):
         MaterialConfig(restitution=1.5)
     with pytest.raises(ValueError, match="rolling_model"):
         MaterialConfig(rolling_model="sds")

@@ -96,7 +96,7 @@ def test_eps_scales_with_resolution():
 @pytest.mark.parametrize("key,value", [("red_threshold", 1.5), ("success_ratio", 0.0),
                                        ("eps_px", -3.0), ("speed_max", 0.4), ("min_samples", 0)])
 def test_bad_config_values_name_key_value_and_range(key, value):
-    with pytest.raises(ValueError, match=f"{key} = {value}"):
+    with pytest.raises(ValueError, match=f"{key}' = {value}"):
         RewardConfig(**{key: value})
 
 

@@ -73,9 +73,9 @@ def test_function_wrapper_returns_core_indices_and_labels():
 
 
 def test_bad_parameters_raise_value_error_naming_them():
-    with pytest.raises(ValueError, match="eps = -1"):
+    with pytest.raises(ValueError, match="eps' = -1"):
         DBSCAN(eps=-1).fit([[0.0, 0.0]])
-    with pytest.raises(ValueError, match="min_samples = 0"):
+    with pytest.raises(ValueError, match="min_samples' = 0"):
         mask_noise(np.zeros((4, 4), bool), 2.0, 0)
     with pytest.raises(ValueError, match=r"shape \(H, W\)"):
         mask_noise(np.zeros((4, 4, 3), bool), 2.0, 3)

@@ -5,9 +5,9 @@ A [m^2]; its mass flow is  m_dot = rho_bulk * v_f * A  [kg/s]. 1 t/h = 1000/3600
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
-from afrlift.elevator._validate import check_choice, check_range, from_mapping
+from afrlift.validation import require_known_keys, require_one_of, require_real
 
 _OWNER = "Infeed"
 UNITS = ("m/s", "kg/s", "t/h")
@@ -21,14 +21,14 @@ class Infeed:
     unit: str = "m/s"
 
     def __post_init__(self) -> None:
-        check_choice(_OWNER, "unit", self.unit, UNITS)
+        require_one_of(_OWNER, "unit", self.unit, UNITS)
         hi = {"m/s": 10.0, "kg/s": 1e4, "t/h": 3.6e4}[self.unit]
-        check_range(_OWNER, "value", self.value, 0.0, hi, lo_open=True)
+        require_real(_OWNER, "value", self.value, 0.0, hi, lo_open=True)
 
     def mass_flow(self, opening_area: float, bulk_density: float) -> float:
         """Mass flow [kg/s] for the full feed opening of area [m^2] and bulk density [kg/m^3]."""
-        check_range(_OWNER, "opening_area", opening_area, 0.0, 100.0, lo_open=True)
-        check_range(_OWNER, "bulk_density", bulk_density, 0.0, 2e4, lo_open=True)
+        require_real(_OWNER, "opening_area", opening_area, 0.0, 100.0, lo_open=True)
+        require_real(_OWNER, "bulk_density", bulk_density, 0.0, 2e4, lo_open=True)
         if self.unit == "m/s":
             return float(bulk_density * self.value * opening_area)
         if self.unit == "kg/s":
@@ -44,4 +44,5 @@ class Infeed:
 
     @classmethod
     def from_dict(cls, d: dict) -> "Infeed":
-        return from_mapping(cls, dict(d), _OWNER)
+        require_known_keys(_OWNER, d, (f.name for f in fields(cls)))
+        return cls(**dict(d))

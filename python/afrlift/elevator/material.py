@@ -7,9 +7,9 @@ No code path looks at ``name``: it only labels records and frames.
 """
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 
-from afrlift.elevator._validate import check_choice, check_range, from_mapping
+from afrlift.validation import require, require_known_keys, require_one_of, require_real
 
 _OWNER = "MaterialConfig"
 
@@ -52,28 +52,29 @@ class MaterialConfig:
     volume to a capacity mass."""
 
     def __post_init__(self) -> None:
-        if not isinstance(self.name, str) or not self.name:
-            raise ValueError(f"{_OWNER}.name = {self.name!r} must be a non-empty string")
-        check_range(_OWNER, "young", self.young, 1e4, 1e12)
-        check_range(_OWNER, "poisson", self.poisson, 0.0, 0.5, hi_open=True)
-        check_range(_OWNER, "density", self.density, 1.0, 2e4)
+        require(isinstance(self.name, str) and self.name != "", _OWNER, "name", self.name,
+                "a non-empty string")
+        require_real(_OWNER, "young", self.young, 1e4, 1e12)
+        require_real(_OWNER, "poisson", self.poisson, 0.0, 0.5, hi_open=True)
+        require_real(_OWNER, "density", self.density, 1.0, 2e4)
         for k in ("restitution", "wall_restitution"):
-            check_range(_OWNER, k, getattr(self, k), 0.01, 1.0)
+            require_real(_OWNER, k, getattr(self, k), 0.01, 1.0)
         for k in ("friction", "wall_friction"):
-            check_range(_OWNER, k, getattr(self, k), 0.0, 10.0)
+            require_real(_OWNER, k, getattr(self, k), 0.0, 10.0)
         for k in ("rolling_friction", "wall_rolling_friction"):
-            check_range(_OWNER, k, getattr(self, k), 0.0, 10.0)
+            require_real(_OWNER, k, getattr(self, k), 0.0, 10.0)
         for k in ("cohesion", "wall_cohesion"):
-            check_range(_OWNER, k, getattr(self, k), 0.0, 1e8)
-        check_choice(_OWNER, "rolling_model", self.rolling_model, ("cdt", "epsd2"))
-        check_range(_OWNER, "bulk_density", self.bulk_density, 0.1, self.density)
+            require_real(_OWNER, k, getattr(self, k), 0.0, 1e8)
+        require_one_of(_OWNER, "rolling_model", self.rolling_model, ("cdt", "epsd2"))
+        require_real(_OWNER, "bulk_density", self.bulk_density, 0.1, self.density)
 
     def to_dict(self) -> dict:
         return asdict(self)
 
     @classmethod
     def from_dict(cls, d: dict) -> "MaterialConfig":
-        return from_mapping(cls, dict(d), _OWNER)
+        require_known_keys(_OWNER, d, (f.name for f in fields(cls)))
+        return cls(**dict(d))
 
 
 @dataclass(frozen=True)
@@ -89,6 +90,6 @@ class WallConfig:
     """Density [kg/m^3] (enters nothing for a prescribed-motion wall but the type table)."""
 
     def __post_init__(self) -> None:
-        check_range("WallConfig", "young", self.young, 1e4, 1e12)
-        check_range("WallConfig", "poisson", self.poisson, 0.0, 0.5, hi_open=True)
-        check_range("WallConfig", "density", self.density, 1.0, 2e4)
+        require_real("WallConfig", "young", self.young, 1e4, 1e12)
+        require_real("WallConfig", "poisson", self.poisson, 0.0, 0.5, hi_open=True)
+        require_real("WallConfig", "density", self.density, 1.0, 2e4)

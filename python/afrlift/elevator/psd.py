@@ -6,11 +6,11 @@ they must be non-negative and sum to 1 (within 1e-6).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
-from afrlift.elevator._validate import check_choice, from_mapping
+from afrlift.validation import require, require_known_keys, require_one_of
 
 _OWNER = "PSD"
 DEFAULT_RADII = (0.03, 0.015, 0.005)
@@ -31,21 +31,17 @@ class PSD:
     def __post_init__(self) -> None:
         object.__setattr__(self, "fractions", tuple(float(f) for f in self.fractions))
         object.__setattr__(self, "radii", tuple(float(r) for r in self.radii))
-        check_choice(_OWNER, "basis", self.basis, ("mass", "count"))
-        if len(self.radii) == 0 or len(self.fractions) != len(self.radii):
-            raise ValueError(f"{_OWNER}.fractions = {self.fractions!r} must have one entry per "
-                             f"radius {self.radii!r}")
-        for r in self.radii:
-            if not (math.isfinite(r) and 1e-4 <= r <= 1.0):
-                raise ValueError(f"{_OWNER}.radii entry {r!r} is outside the allowed range [1e-4, 1.0] m")
+        require_one_of(_OWNER, "basis", self.basis, ("mass", "count"))
+        require(len(self.radii) > 0 and len(self.fractions) == len(self.radii), _OWNER,
+                "fractions", self.fractions, f"one entry per radius {self.radii!r}")
+        for k, r in enumerate(self.radii):
+            require(math.isfinite(r) and 1e-4 <= r <= 1.0, _OWNER, f"radii[{k}]", r, "[1e-4, 1.0] m")
         for f in self.fractions:
-            if not math.isfinite(f) or f < 0:
-                raise ValueError(f"{_OWNER}.fractions = {self.fractions!r} has a negative or "
-                                 f"non-finite entry {f!r}; allowed: each in [0, 1], sum 1")
+            require(math.isfinite(f) and f >= 0, _OWNER, "fractions", self.fractions,
+                    f"each in [0, 1] (not {f!r}), sum 1")
         s = sum(self.fractions)
-        if abs(s - 1.0) > 1e-6:
-            raise ValueError(f"{_OWNER}.fractions = {self.fractions!r} sums to {s!r}; "
-                             f"allowed: sum 1 (within 1e-6)")
+        require(abs(s - 1.0) <= 1e-6, _OWNER, "fractions", self.fractions,
+                f"sum 1 within 1e-6 (the sum is {s!r})")
 
     def mass_fractions(self) -> np.ndarray:
         """Mass fractions per radius [-] (independent of density for one material)."""
@@ -78,4 +74,5 @@ class PSD:
             d["fractions"] = tuple(d["fractions"])
         if "radii" in d:
             d["radii"] = tuple(d["radii"])
-        return from_mapping(cls, d, _OWNER)
+        require_known_keys(_OWNER, d, (f.name for f in fields(cls)))
+        return cls(**d)

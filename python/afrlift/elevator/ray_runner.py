@@ -21,6 +21,7 @@ from typing import Callable, Iterable, Iterator
 
 from afrlift.elevator.record import RunRecord
 from afrlift.elevator.request import MeasurementRequest
+from afrlift.validation import require, require_int, require_real
 
 Simulate = Callable[[MeasurementRequest], RunRecord]
 
@@ -70,17 +71,6 @@ def _simulate_task(simulate: Simulate, request: MeasurementRequest) -> RunRecord
         raise RuntimeError(f"measurement {request.key()} at {request.speed} m/s failed on "
                            f"{os.uname().nodename}: {type(exc).__name__}: {exc}\n"
                            f"{traceback.format_exc()}") from None
-
-
-def _validate(address: str, cpus_per_task, max_retries) -> None:
-    if not isinstance(address, str):
-        raise TypeError(f"fill.ray_address must be a string ('auto', a head's host:port or "
-                        f"ray:// address, or '' to start a local Ray), got {address!r}")
-    if isinstance(cpus_per_task, bool) or not isinstance(cpus_per_task, (int, float)) \
-            or not 0 < cpus_per_task <= 1024:
-        raise ValueError(f"cpus_per_task must be a number in (0, 1024], got {cpus_per_task!r}")
-    if isinstance(max_retries, bool) or not isinstance(max_retries, int) or not 0 <= max_retries <= 100:
-        raise ValueError(f"max_retries must be an integer in [0, 100], got {max_retries!r}")
 
 
 LOCAL_ONLY_ENV = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
@@ -140,7 +130,12 @@ def simulate_on_ray(requests: Iterable[MeasurementRequest], simulate: Simulate |
     tasks still pending are cancelled then, and also when the caller stops iterating early.
     A Ray instance this call started is shut down when the iteration ends.
     """
-    _validate(address, cpus_per_task, max_retries)
+    o = "simulate_on_ray"
+    require(isinstance(address, str), o, "address", address,
+            "a string (fill.ray_address: 'auto', a head's host:port or ray:// address, or '' "
+            "to start a local Ray)")
+    require_real(o, "cpus_per_task", cpus_per_task, 0, 1024, lo_open=True)
+    require_int(o, "max_retries", max_retries, 0, 100)
     requests = list(requests)
     if not requests:
         return

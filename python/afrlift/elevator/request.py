@@ -3,9 +3,9 @@ from __future__ import annotations
 
 import hashlib
 import json
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 
-from afrlift.elevator._validate import check_int, check_range, from_mapping
+from afrlift.validation import require, require_int, require_known_keys, require_real
 from afrlift.elevator.infeed import Infeed
 from afrlift.elevator.material import MaterialConfig
 from afrlift.elevator.psd import PSD
@@ -48,21 +48,22 @@ class DemNumerics:
 
     def __post_init__(self) -> None:
         o = "DemNumerics"
-        check_range(o, "dt_fraction", self.dt_fraction, 0.005, 0.3)
-        check_int(o, "threads", self.threads, 1, 256)
-        check_range(o, "probe_interval", self.probe_interval, 1e-4, 0.05)
-        check_int(o, "frames_per_bucket", self.frames_per_bucket, 0, 100)
-        check_range(o, "discharge_start", self.discharge_start, -90.0, 180.0)
-        check_range(o, "discharge_end", self.discharge_end, self.discharge_start, 270.0, lo_open=True)
-        check_range(o, "flight_margin", self.flight_margin, 0.0, 10.0)
-        check_range(o, "max_time", self.max_time, 0.1, 1000.0)
-        check_range(o, "feed_interval", self.feed_interval, 0.001, 1.0)
-        check_range(o, "resolved_fraction", self.resolved_fraction, 0.9, 1.0)
-        check_range(o, "skin_fraction", self.skin_fraction, 0.1, 4.0)
+        require_real(o, "dt_fraction", self.dt_fraction, 0.005, 0.3)
+        require_int(o, "threads", self.threads, 1, 256)
+        require_real(o, "probe_interval", self.probe_interval, 1e-4, 0.05)
+        require_int(o, "frames_per_bucket", self.frames_per_bucket, 0, 100)
+        require_real(o, "discharge_start", self.discharge_start, -90.0, 180.0)
+        require_real(o, "discharge_end", self.discharge_end, self.discharge_start, 270.0, lo_open=True)
+        require_real(o, "flight_margin", self.flight_margin, 0.0, 10.0)
+        require_real(o, "max_time", self.max_time, 0.1, 1000.0)
+        require_real(o, "feed_interval", self.feed_interval, 0.001, 1.0)
+        require_real(o, "resolved_fraction", self.resolved_fraction, 0.9, 1.0)
+        require_real(o, "skin_fraction", self.skin_fraction, 0.1, 4.0)
 
     @classmethod
     def from_dict(cls, d: dict) -> "DemNumerics":
-        return from_mapping(cls, dict(d), "DemNumerics")
+        require_known_keys("DemNumerics", d, (f.name for f in fields(cls)))
+        return cls(**dict(d))
 
 
 @dataclass(frozen=True)
@@ -80,12 +81,12 @@ class MeasurementRequest:
     which keeps the keys of existing records)."""
 
     def __post_init__(self) -> None:
-        check_range("MeasurementRequest", "speed", self.speed, 0.1, 5.0)
-        check_int("MeasurementRequest", "seed", self.seed, 0, 2 ** 31 - 1)
-        if 4.0 * max(self.psd.radii) + 0.01 > self.scene.width and self.scene.slice:
-            raise ValueError(f"SceneConfig.slice_width = {self.scene.slice_width!r} is too narrow "
-                             f"for spheres of radius {max(self.psd.radii)} m; allowed: >= "
-                             f"{4 * max(self.psd.radii) + 0.01} m")
+        require_real("MeasurementRequest", "speed", self.speed, 0.1, 5.0)
+        require_int("MeasurementRequest", "seed", self.seed, 0, 2 ** 31 - 1)
+        r_max = max(self.psd.radii)
+        require(not self.scene.slice or 4.0 * r_max + 0.01 <= self.scene.width, "SceneConfig",
+                "slice_width", self.scene.slice_width,
+                f">= {4 * r_max + 0.01} m (a slice too narrow for spheres of radius {r_max} m)")
 
     def to_dict(self) -> dict:
         return {"scene": self.scene.to_dict(), "material": self.material.to_dict(),

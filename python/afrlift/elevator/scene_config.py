@@ -8,9 +8,9 @@ down-leg (x > 0); the chute lip stands beside the down-leg.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 
-from afrlift.elevator._validate import check_choice, check_int, check_range, from_mapping
+from afrlift.validation import require, require_int, require_known_keys, require_one_of, require_real
 
 _OWNER = "SceneConfig"
 
@@ -93,52 +93,49 @@ class SceneConfig:
 
     def __post_init__(self) -> None:
         o = _OWNER
-        check_choice(o, "mode", self.mode, ("head", "full"))
-        if not isinstance(self.slice, bool):
-            raise ValueError(f"{o}.slice = {self.slice!r} must be true or false")
-        check_range(o, "slice_width", self.slice_width, 0.125, 5.0)
-        check_range(o, "bucket_width", self.bucket_width, 0.12, 5.0)
-        check_range(o, "pulley_radius", self.pulley_radius, 0.05, 3.0)
-        check_range(o, "bucket_projection", self.bucket_projection, 0.03, 1.0)
-        check_range(o, "bucket_depth", self.bucket_depth, 0.03, 1.0)
-        check_range(o, "bucket_bottom", self.bucket_bottom, 0.0, self.bucket_projection, hi_open=True)
+        require_one_of(o, "mode", self.mode, ("head", "full"))
+        require(isinstance(self.slice, bool), o, "slice", self.slice, "true or false")
+        require_real(o, "slice_width", self.slice_width, 0.125, 5.0)
+        require_real(o, "bucket_width", self.bucket_width, 0.12, 5.0)
+        require_real(o, "pulley_radius", self.pulley_radius, 0.05, 3.0)
+        require_real(o, "bucket_projection", self.bucket_projection, 0.03, 1.0)
+        require_real(o, "bucket_depth", self.bucket_depth, 0.03, 1.0)
+        require_real(o, "bucket_bottom", self.bucket_bottom, 0.0, self.bucket_projection, hi_open=True)
         hi_angle = math.degrees(math.atan2(self.bucket_depth,
                                            self.bucket_projection - self.bucket_bottom))
-        check_range(o, "front_lip_angle", self.front_lip_angle, 10.0, hi_angle, hi_open=True)
-        check_range(o, "pitch", self.pitch, 1.2 * self.bucket_depth, 5.0)
-        check_range(o, "belt_plate", self.belt_plate, 0.01, self.pitch)
-        check_range(o, "acceleration", self.acceleration, 0.01, 100.0)
-        check_range(o, "casing_clearance", self.casing_clearance, 0.01, 1.0)
-        check_range(o, "lip_clearance", self.lip_clearance, 0.01, 1.0)
-        check_range(o, "lip_height", self.lip_height, -3.0, self.pulley_radius)
-        check_range(o, "chute_width", self.chute_width, 0.05, 5.0)
-        check_range(o, "hood_clearance", self.hood_clearance, 0.02, 3.0)
-        check_range(o, "fallback_level", self.fallback_level, -10.0, self.lip_height - 0.05)
-        check_range(o, "chute_sink_drop", self.chute_sink_drop, 0.02, 2.0)
-        check_range(o, "head_entry", self.head_entry, 0.0, 2.0)
-        check_range(o, "lower_loop", self.lower_loop, -self.fallback_level + 0.1, 20.0)
-        check_range(o, "elevator_height", self.elevator_height, 2 * self.pulley_radius + 0.5, 100.0)
-        check_range(o, "feed_height", self.feed_height, 0.0, self.elevator_height - 0.5)
-        check_range(o, "feed_opening", self.feed_opening, 0.005, 2.0)
-        if len(self.window) != 4:
-            raise ValueError(f"{o}.window = {self.window!r} must be (x_min, x_max, z_min, z_max)")
+        require_real(o, "front_lip_angle", self.front_lip_angle, 10.0, hi_angle, hi_open=True)
+        require_real(o, "pitch", self.pitch, 1.2 * self.bucket_depth, 5.0)
+        require_real(o, "belt_plate", self.belt_plate, 0.01, self.pitch)
+        require_real(o, "acceleration", self.acceleration, 0.01, 100.0)
+        require_real(o, "casing_clearance", self.casing_clearance, 0.01, 1.0)
+        require_real(o, "lip_clearance", self.lip_clearance, 0.01, 1.0)
+        require_real(o, "lip_height", self.lip_height, -3.0, self.pulley_radius)
+        require_real(o, "chute_width", self.chute_width, 0.05, 5.0)
+        require_real(o, "hood_clearance", self.hood_clearance, 0.02, 3.0)
+        require_real(o, "fallback_level", self.fallback_level, -10.0, self.lip_height - 0.05)
+        require_real(o, "chute_sink_drop", self.chute_sink_drop, 0.02, 2.0)
+        require_real(o, "head_entry", self.head_entry, 0.0, 2.0)
+        require_real(o, "lower_loop", self.lower_loop, -self.fallback_level + 0.1, 20.0)
+        require_real(o, "elevator_height", self.elevator_height, 2 * self.pulley_radius + 0.5, 100.0)
+        require_real(o, "feed_height", self.feed_height, 0.0, self.elevator_height - 0.5)
+        require_real(o, "feed_opening", self.feed_opening, 0.005, 2.0)
+        require(len(self.window) == 4, o, "window", self.window, "(x_min, x_max, z_min, z_max)")
         object.__setattr__(self, "window", tuple(float(v) for v in self.window))
         x0, x1, z0, z1 = self.window
-        if not (x1 > x0 and z1 > z0):
-            raise ValueError(f"{o}.window = {self.window!r} must have x_max > x_min and z_max > z_min")
+        require(x1 > x0 and z1 > z0, o, "window", self.window, "x_max > x_min and z_max > z_min")
         # The window is part of the head's front wall: past the hood's front wall or above the
         # roof the camera would look at the outside of the casing.
         tol = 1e-9
-        if x0 < self.x_back - tol or x1 > self.x_front + tol or z1 > self.z_roof + tol:
-            raise ValueError(
-                f"{o}.window = {self.window!r} must lie inside the head casing: x from the back wall "
-                f"({self.x_back:.3f} m) to the hood's front wall ({self.x_front:.3f} m = lip radius + "
-                f"lip_clearance + chute_width) and z up to the roof ({self.z_roof:.3f} m)")
-        check_range(o, "reward_height", self.reward_height, 0.01, 5.0)
-        check_range(o, "reward_reach", self.reward_reach, 0.01, 5.0)
-        check_int(o, "buckets_measured", self.buckets_measured, 1, 50)
-        check_range(o, "air_density", self.air_density, 0.0, 10.0)
-        check_range(o, "air_viscosity", self.air_viscosity, 1e-7, 1e-2)
+        require(x0 >= self.x_back - tol and x1 <= self.x_front + tol and z1 <= self.z_roof + tol,
+                o, "window", self.window,
+                f"inside the head casing: x from the back wall ({self.x_back:.3f} m) to the hood's "
+                f"front wall ({self.x_front:.3f} m = lip radius + lip_clearance + chute_width) and "
+                f"z up to the roof ({self.z_roof:.3f} m)")
+        require_real(o, "reward_height", self.reward_height, 0.01, 5.0)
+        require_real(o, "reward_reach", self.reward_reach, 0.01, 5.0)
+        require_int(o, "buckets_measured", self.buckets_measured, 1, 50)
+        require_real(o, "air_density", self.air_density, 0.0, 10.0)
+        require_real(o, "air_viscosity", self.air_viscosity, 1e-7, 1e-2)
 
     @property
     def width(self) -> float:
@@ -196,4 +193,5 @@ class SceneConfig:
         d = dict(d)
         if "window" in d:
             d["window"] = tuple(d["window"])
-        return from_mapping(cls, d, _OWNER)
+        require_known_keys(_OWNER, d, (f.name for f in fields(cls)))
+        return cls(**d)

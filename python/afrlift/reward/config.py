@@ -8,18 +8,9 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, fields
 
+from afrlift.validation import require, require_int, require_known_keys, require_real
 
-def _check_range(name: str, value: float, lo: float, hi: float, *, lo_open: bool = False,
-                 hi_open: bool = False) -> None:
-    """Raise ValueError unless lo <= value <= hi (bounds open where asked)."""
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-    if ok:
-        ok = (value > lo if lo_open else value >= lo) and (value < hi if hi_open else value <= hi)
-    if not ok:
-        lb = "(" if lo_open else "["
-        rb = ")" if hi_open else "]"
-        raise ValueError(f"RewardConfig.{name} = {value!r} is outside the allowed range "
-                         f"{lb}{lo}, {hi}{rb}")
+_OWNER = "RewardConfig"
 
 
 @dataclass(frozen=True)
@@ -77,24 +68,21 @@ class RewardConfig:
     scale: q is the delivered flow in units of that feed)."""
 
     def __post_init__(self) -> None:
-        _check_range("eps_px", self.eps_px, 0.0, 1e4, lo_open=True)
+        require_real(_OWNER, "eps_px", self.eps_px, 0.0, 1e4, lo_open=True)
         for name in ("reference_width", "reference_height", "min_samples"):
-            v = getattr(self, name)
-            if not isinstance(v, int) or isinstance(v, bool) or not 1 <= v <= 100_000:
-                raise ValueError(f"RewardConfig.{name} = {v!r} must be an integer in [1, 100000]")
-        if not isinstance(self.remove_outliers, bool):
-            raise ValueError(f"RewardConfig.remove_outliers = {self.remove_outliers!r} must be "
-                             f"true or false")
-        _check_range("red_threshold", self.red_threshold, 0.0, 1.0, hi_open=True)
+            require_int(_OWNER, name, getattr(self, name), 1, 100_000)
+        require(isinstance(self.remove_outliers, bool), _OWNER, "remove_outliers",
+                self.remove_outliers, "true or false")
+        require_real(_OWNER, "red_threshold", self.red_threshold, 0.0, 1.0, hi_open=True)
         for name in ("penalty_offset", "base_offset", "success_reward"):
-            _check_range(name, getattr(self, name), -100.0, 100.0)
-        _check_range("share_weight", self.share_weight, 0.0, 100.0)
-        _check_range("speed_weight", self.speed_weight, 0.0, 100.0)
-        _check_range("success_ratio", self.success_ratio, 0.0, 1.0, lo_open=True)
-        _check_range("speed_min", self.speed_min, 0.0, 100.0, lo_open=True)
-        _check_range("speed_max", self.speed_max, self.speed_min, 100.0, lo_open=True)
-        _check_range("throughput_weight", self.throughput_weight, 0.0, 100.0)
-        _check_range("throughput_reference", self.throughput_reference, 0.0, 10.0, lo_open=True)
+            require_real(_OWNER, name, getattr(self, name), -100.0, 100.0)
+        require_real(_OWNER, "share_weight", self.share_weight, 0.0, 100.0)
+        require_real(_OWNER, "speed_weight", self.speed_weight, 0.0, 100.0)
+        require_real(_OWNER, "success_ratio", self.success_ratio, 0.0, 1.0, lo_open=True)
+        require_real(_OWNER, "speed_min", self.speed_min, 0.0, 100.0, lo_open=True)
+        require_real(_OWNER, "speed_max", self.speed_max, self.speed_min, 100.0, lo_open=True)
+        require_real(_OWNER, "throughput_weight", self.throughput_weight, 0.0, 100.0)
+        require_real(_OWNER, "throughput_reference", self.throughput_reference, 0.0, 10.0, lo_open=True)
 
     def eps_for(self, width: int, height: int) -> float:
         """DBSCAN radius [px] for an image of width x height: ``eps_px`` scaled by the
@@ -115,8 +103,5 @@ class RewardConfig:
     @classmethod
     def from_dict(cls, d: dict) -> "RewardConfig":
         """Build from a mapping; an unknown key is an error that lists the known ones."""
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(d) - known)
-        if unknown:
-            raise ValueError(f"RewardConfig: unknown key(s) {unknown}; allowed keys are {sorted(known)}")
+        require_known_keys(_OWNER, d, (f.name for f in fields(cls)))
         return cls(**dict(d))

@@ -31,6 +31,7 @@ from afrlift.elevator.throughput import delivered_mass_flow, feed_mass_flow
 from afrlift.reward.config import RewardConfig
 from afrlift.reward.outliers import _as_mask, remove_outliers
 from afrlift.reward.window import RewardRegions, regions_for_mask
+from afrlift.validation import is_real, require
 
 SUCCESS, PENALTY, SHAPED = "success", "penalty", "shaped"
 
@@ -81,10 +82,11 @@ class RewardTerms:
         return asdict(self)
 
 
-def _check_scalar(name: str, value: float, lo: float) -> float:
+def _as_float_in(name: str, value, lo: float, hi: float = math.inf) -> float:
+    """``value`` as a float, which must be finite and in [lo, hi]."""
     v = float(value)
-    if not math.isfinite(v) or v < lo:
-        raise ValueError(f"{name} = {value!r} must be a finite number >= {lo}")
+    require(is_real(v, lo, hi), "equation1", name, value,
+            f"a finite number >= {lo}" if hi == math.inf else f"a finite number in [{lo}, {hi}]")
     return v
 
 
@@ -95,16 +97,14 @@ def equation1(share: float, red_fraction: float, speed: float, m_i: float, m_o: 
     ``share`` and ``red_fraction`` in [0, 1]; ``speed`` [m/s] > 0; ``m_i``, ``m_o`` [kg] >= 0;
     ``throughput`` q >= 0 (used only with ``config.throughput_weight`` > 0).
     """
-    share = _check_scalar("share", share, 0.0)
-    red_fraction = _check_scalar("red_fraction", red_fraction, 0.0)
-    if share > 1.0 or red_fraction > 1.0:
-        raise ValueError(f"share = {share} and red_fraction = {red_fraction} must lie in [0, 1]")
-    speed = _check_scalar("speed", speed, 0.0)
-    m_i = _check_scalar("m_i", m_i, 0.0)
-    m_o = _check_scalar("m_o", m_o, 0.0)
+    share = _as_float_in("share", share, 0.0, 1.0)
+    red_fraction = _as_float_in("red_fraction", red_fraction, 0.0, 1.0)
+    speed = _as_float_in("speed", speed, 0.0)
+    m_i = _as_float_in("m_i", m_i, 0.0)
+    m_o = _as_float_in("m_o", m_o, 0.0)
     if m_i > 0.0 and m_o >= config.success_ratio * m_i:
         if config.throughput_weight > 0.0:
-            q = _check_scalar("throughput", throughput, 0.0)
+            q = _as_float_in("throughput", throughput, 0.0)
             return float(config.success_reward + config.throughput_weight * q), SUCCESS
         return float(config.success_reward), SUCCESS
     if red_fraction > config.red_threshold:

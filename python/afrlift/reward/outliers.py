@@ -21,17 +21,18 @@ import math
 
 import numpy as np
 
+from afrlift.validation import is_int, is_real, require
+
 # scipy is imported where it is used: importing the reward (and the config schema that reads
 # RewardConfig) stays cheap; scipy.signal alone costs most of a second.
 
 
-def _validate(eps: float, min_samples: int) -> None:
-    if not isinstance(eps, (int, float, np.floating, np.integer)) or isinstance(eps, bool) \
-            or not math.isfinite(float(eps)) or float(eps) <= 0.0:
-        raise ValueError(f"eps = {eps!r} must be a finite number > 0")
-    if not isinstance(min_samples, (int, np.integer)) or isinstance(min_samples, bool) \
-            or min_samples < 1:
-        raise ValueError(f"min_samples = {min_samples!r} must be an integer >= 1")
+def _require_parameters(eps: float, min_samples: int) -> None:
+    """DBSCAN's two parameters; numpy scalars count as the numbers they hold."""
+    e = eps.item() if isinstance(eps, (np.floating, np.integer)) else eps
+    require(is_real(e, 0.0, math.inf, lo_open=True), "DBSCAN", "eps", eps, "a finite number > 0")
+    m = min_samples.item() if isinstance(min_samples, np.integer) else min_samples
+    require(is_int(m, 1, math.inf), "DBSCAN", "min_samples", min_samples, "an integer >= 1")
 
 
 class DBSCAN:
@@ -65,7 +66,7 @@ class DBSCAN:
 
     def fit(self, X, y=None) -> "DBSCAN":
         """Cluster X of shape (n, d); returns self."""
-        _validate(self.eps, self.min_samples)
+        _require_parameters(self.eps, self.min_samples)
         X = np.asarray(X, dtype=float)
         if X.ndim != 2:
             raise ValueError(f"X must have shape (n_samples, n_features), got {X.shape}")
@@ -172,7 +173,7 @@ def mask_noise(mask, eps: float, min_samples: int) -> np.ndarray:
     -------
     ndarray of bool, shape (H, W): True at white pixels that DBSCAN labels -1.
     """
-    _validate(eps, min_samples)
+    _require_parameters(eps, min_samples)
     m = _as_mask(mask)
     if not m.any():
         return np.zeros_like(m)
