@@ -22,7 +22,7 @@ def test_particle_released_from_a_bucket_follows_the_parabola_within_1mm():
     lo, hi = domain(sc, psd)
     with dem.Simulation(dt=dt, domain=(lo, hi), periodic=(False, True, False)) as sim:
         s = build_scene(sim, sc, mat, psd, speed=1.0)
-        p, t, n = s.bucket_frame(0)
+        p, t, n = s.bucket_anchor(0)
         b, c, lip, top = s.profile.corners
         r = 0.015
         x, z = geo.local_to_world(b[0] + r + 0.001, r + 0.001, p, t, n)
@@ -35,7 +35,7 @@ def test_particle_released_from_a_bucket_follows_the_parabola_within_1mm():
             if at["x"].shape[0] == 0:
                 break
             xa, va = at["x"][0], at["v"][0]
-            pb, tb, nb = s.bucket_frame(0)
+            pb, tb, nb = s.bucket_anchor(0)
             a, nn = geo.world_to_local(xa[0], xa[2], pb, tb, nb)
             if free is None:
                 outside = not s.profile.contains(a, nn, margin=-(r + 0.005))

@@ -29,6 +29,6 @@ def test_no_code_path_special_cases_a_material_name():
     for f in PKG.glob("*.py"):
         text = f.read_text()
         for name in ("'wood'", '"wood"', "'paper'", '"paper"'):
-            if f.name == "material.py" and name == '"wood"':
+            if f.name == "bulk_material.py" and name == '"wood"':
                 continue  # the default label only
             assert name not in text, f"{f.name} mentions {name}"

@@ -2,11 +2,12 @@
 
 >>> from afrlift.dem import Simulation, Material
 """
-from afrlift.dem.materials import Material
+from afrlift.dem.contact_material import Material, timestep_limits
+from afrlift.dem.errors import (DemArgumentError, DemBlowUpError, DemError, DemInsertionError,
+                                DemInsertionShortfall)
+from afrlift.dem.insertion import InsertionReport
 from afrlift.dem.motion import Arc, BeltMotion, BeltPath, Line, Rotation, Translation
-from afrlift.dem.simulation import (DemArgumentError, DemBlowUpError, DemError,
-                                    DemInsertionError, DemInsertionShortfall, InsertionReport,
-                                    Simulation, timestep_limits)
+from afrlift.dem.simulation import Simulation
 from afrlift.dem.vtk_series import VtkSeries
 
 __all__ = ["Simulation", "Material", "Translation", "Rotation", "BeltPath", "Line", "Arc",

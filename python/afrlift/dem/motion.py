@@ -139,7 +139,7 @@ class BeltPath:
                                         buf(t) if k else ffi.NULL, buf(n) if k else ffi.NULL,
                                         length)
         if status != lib.DEM_OK:
-            from afrlift.dem.simulation import DemArgumentError, DemError
+            from afrlift.dem.errors import DemArgumentError, DemError
             cls = DemArgumentError if status == lib.DEM_ERR_ARGUMENT else DemError
             raise cls(status, ffi.string(lib.dem_last_error(ffi.NULL)).decode())
         return p, t, n, float(length[0])

@@ -1,9 +1,10 @@
 """The Python face of the DEM core, shaped like LIGGGHTS' Python API where it makes sense
 (``step(n)``, ``extract_atoms()``, ``get_natoms()``, ``extract_variable(name)``).
 
-Every array crossing the boundary is checked here (shape, dtype, finiteness) and copied into a
-contiguous buffer; the core checks values again and answers with a status code, which becomes
-an exception carrying the core's message. Nothing the core owns is ever exposed.
+Every array crossing the boundary is checked (shape, dtype, finiteness) and copied into a
+contiguous buffer (:mod:`afrlift.dem._arguments`); the core checks values again and answers
+with a status code, which becomes an exception carrying the core's message
+(:mod:`afrlift.dem.errors`). Nothing the core owns is ever exposed.
 
 Calls on one Simulation are serialised by a lock: cffi releases the GIL inside the core, so
 without it a second thread could add particles during a step, or free the handle under it.
@@ -11,184 +12,20 @@ without it a second thread could add particles during a step, or free the handle
 """
 from __future__ import annotations
 
-import math
-import numbers
 import os
 import threading
-import warnings
-from dataclasses import dataclass
 from typing import Optional, Sequence, Union
 
 import numpy as np
 
+from afrlift.dem._arguments import (as_int32, as_per_particle, as_real, as_rows3, as_vec3,
+                                    domain_box, double_ptr, int64_ptr, int_ptr, pair_overrides,
+                                    periodic_flags)
 from afrlift.dem._library import ffi, lib
-from afrlift.dem.materials import Material
+from afrlift.dem.contact_material import Material
+from afrlift.dem.errors import DemError, error_for
+from afrlift.dem.insertion import InsertionReport, insertion_arguments
 from afrlift.dem.motion import BeltMotion, BeltPath, Rotation, Translation
-
-
-class DemError(RuntimeError):
-    """The DEM core refused a call or stopped a run; ``code`` is the core's status."""
-
-    def __init__(self, code: int, message: str) -> None:
-        super().__init__(message)
-        self.code = code
-
-    def __reduce__(self):  # so the error survives a process pool with its message
-        return type(self), (self.code, str(self))
-
-
-class DemArgumentError(DemError, ValueError):
-    """The core rejected an argument (status DEM_ERR_ARGUMENT)."""
-
-
-class DemBlowUpError(DemError):
-    """The run blew up (NaN, runaway speed) or lost a particle out of the domain."""
-
-
-class DemInsertionShortfall(UserWarning):
-    """An insertion placed fewer particles than it was asked for (the region was full)."""
-
-
-class DemInsertionError(DemError, ValueError):
-    """An insertion with ``shortfall="raise"`` placed fewer particles than it was asked for;
-    the particles it placed stay in the simulation."""
-
-
-@dataclass(frozen=True)
-class InsertionReport:
-    """What one insertion asked for and placed.
-
-    requested, inserted: particle counts; inserted_mass [kg]; capacity: about how many
-    particles of the size distribution the region holds at the random-sequential-packing
-    limit; stopped: a size class was given up because the region was full for it.
-    """
-
-    requested: int
-    inserted: int
-    inserted_mass: float
-    capacity: float
-    stopped: bool
-
-    def message(self, what: str) -> str:
-        return (f"{what} placed {self.inserted} of the {self.requested} particles asked for "
-                f"({self.inserted_mass:.6g} kg); the region holds about {self.capacity:.0f} "
-                f"particles of this size distribution at the random-packing limit")
-
-
-_SHORTFALL = ("warn", "raise", "ignore")
-
-_ERRORS = {lib.DEM_ERR_ARGUMENT: DemArgumentError, lib.DEM_ERR_BLOWUP: DemBlowUpError,
-           lib.DEM_ERR_LOST: DemBlowUpError}
-
-
-def _no_bools(value, name: str) -> None:
-    """Booleans are no coordinates: [True, False, True] would silently become (1, 0, 1)."""
-    raw = np.asarray(value, dtype=object) if isinstance(value, (list, tuple)) else np.asarray(value)
-    if raw.dtype == bool or (raw.dtype == object and any(
-            isinstance(v, (bool, np.bool_)) for v in raw.ravel())):
-        raise ValueError(f"{name} must be numbers, got booleans: {value!r}")
-
-
-def _vec3(value, name: str) -> np.ndarray:
-    _no_bools(value, name)
-    a = np.asarray(value, dtype=float)
-    if a.shape != (3,):
-        raise ValueError(f"{name} must have 3 components, got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} must be finite, got {a.tolist()}")
-    return np.ascontiguousarray(a)
-
-
-def _rows3(value, name: str, n: Optional[int] = None) -> np.ndarray:
-    _no_bools(value, name)
-    a = np.asarray(value, dtype=float)
-    if a.ndim == 1 and a.shape[0] == 3 and n in (None, 1):
-        a = a.reshape(1, 3)
-    if a.ndim != 2 or a.shape[1] != 3 or (n is not None and a.shape[0] != n):
-        want = f"({n}, 3)" if n is not None else "(N, 3)"
-        raise ValueError(f"{name} must have shape {want}, got {a.shape}")
-    if not np.all(np.isfinite(a)):
-        bad = int(np.argwhere(~np.isfinite(a))[0][0])
-        raise ValueError(f"{name}[{bad}] is not finite: {a[bad].tolist()}")
-    return np.ascontiguousarray(a)
-
-
-def _per_particle(value, name: str, n: int, dtype) -> np.ndarray:
-    a = np.asarray(value)
-    if a.ndim == 0:
-        a = np.full(n, a)
-    if a.shape != (n,):
-        raise ValueError(f"{name} must be a scalar or have shape ({n},), got {a.shape}")
-    if dtype is float:
-        a = a.astype(float)
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"{name} must be finite")
-    else:
-        if not np.issubdtype(a.dtype, np.integer):
-            raise ValueError(f"{name} must be integers, got dtype {a.dtype}")
-        if np.any(a > np.iinfo(np.int32).max) or np.any(a < np.iinfo(np.int32).min):
-            raise ValueError(f"{name} must fit in 32-bit integers")
-        a = a.astype(np.int32)
-    return np.ascontiguousarray(a)
-
-
-def _real(value, name: str) -> float:
-    """A real number (Python or numpy scalar, not a bool) as a float."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name} = {value!r} is invalid: must be a real number, got "
-                         f"{type(value).__name__}")
-    return float(value)
-
-
-def _integer(value, name: str) -> int:
-    """An integer (Python or numpy scalar, not a bool) as an int."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
-        raise ValueError(f"{name} = {value!r} is invalid: must be an integer, got "
-                         f"{type(value).__name__}")
-    return int(value)
-
-
-def _int32(value, name: str) -> int:
-    v = _integer(value, name)
-    if not -2 ** 31 <= v < 2 ** 31:
-        raise ValueError(f"{name} = {v} is invalid: must fit in a 32-bit integer")
-    return v
-
-
-def _uint64(value, name: str) -> int:
-    v = _integer(value, name)
-    if not 0 <= v < 2 ** 64:
-        raise ValueError(f"{name} = {v} is invalid: must be an integer in 0..2^64-1")
-    return v
-
-
-# ffi.from_buffer keeps the array alive for as long as the pointer is used, so a temporary
-# array passed straight into a call cannot be freed under the core's feet.
-def _dptr(a: Optional[np.ndarray]):
-    return ffi.NULL if a is None else ffi.from_buffer("double[]", np.ascontiguousarray(a, dtype=np.float64))
-
-
-def _iptr(a: Optional[np.ndarray]):
-    return ffi.NULL if a is None else ffi.from_buffer("int[]", np.ascontiguousarray(a, dtype=np.int32))
-
-
-def _lptr(a: Optional[np.ndarray]):
-    return ffi.NULL if a is None else ffi.from_buffer("int64_t[]", np.ascontiguousarray(a, dtype=np.int64))
-
-
-def timestep_limits(material: Material, radius: float, hertz_velocity: float = 2.0) -> dict:
-    """Rayleigh and Hertz times [s] of a sphere of ``radius`` [m] and ``material``, the limits
-    ``Simulation.step`` checks (the core computes them): a step chosen before a simulation
-    exists. Returns {"rayleigh": t_R, "hertz": t_H}."""
-    if not isinstance(material, Material):
-        raise ValueError(f"material must be an afrlift.dem.Material, got {type(material).__name__}")
-    r, h = ffi.new("double *"), ffi.new("double *")
-    status = lib.dem_material_timesteps(material.young, material.poisson, material.density,
-                                        _real(radius, "radius"),
-                                        _real(hertz_velocity, "hertz_velocity"), r, h)
-    if status != lib.DEM_OK:
-        raise _ERRORS.get(status, DemError)(status, ffi.string(lib.dem_last_error(ffi.NULL)).decode())
-    return {"rayleigh": float(r[0]), "hertz": float(h[0])}
 
 
 class Simulation:
@@ -232,23 +69,14 @@ class Simulation:
             raise ValueError(f"tangential_reduce must be True or False, got {tangential_reduce!r}")
         if not isinstance(threads, (int, np.integer)) or isinstance(threads, bool):
             raise ValueError(f"threads must be an integer, got {threads!r}")
-        try:
-            lo, hi = domain
-        except (TypeError, ValueError):
-            raise ValueError(f"domain must be a pair (lo, hi) of 3-vectors, got {domain!r}") from None
-        lo, hi = _vec3(lo, "domain lo"), _vec3(hi, "domain hi")
-        try:
-            per = np.ascontiguousarray([int(bool(p)) for p in periodic], dtype=np.int32)
-        except TypeError:
-            raise ValueError(f"periodic must have 3 entries, got {periodic!r}") from None
-        if per.shape != (3,):
-            raise ValueError(f"periodic must have 3 entries, got {periodic!r}")
-        g = _vec3(gravity, "gravity")
+        lo, hi = domain_box(domain)
+        per = periodic_flags(periodic)
+        g = as_vec3(gravity, "gravity")
         out = ffi.new("dem_sim **")
-        status = lib.dem_create(_real(dt, "dt"), _dptr(g), _dptr(lo), _dptr(hi), _iptr(per),
-                                _int32(threads, "threads"), out)
+        status = lib.dem_create(as_real(dt, "dt"), double_ptr(g), double_ptr(lo), double_ptr(hi), int_ptr(per),
+                                as_int32(threads, "threads"), out)
         if status != lib.DEM_OK:
-            raise _ERRORS.get(status, DemError)(status, ffi.string(lib.dem_last_error(ffi.NULL)).decode())
+            raise error_for(status, ffi.string(lib.dem_last_error(ffi.NULL)).decode())
         self._h = out[0]
         self._materials: list[Material] = []
         self._n_meshes = 0
@@ -258,9 +86,9 @@ class Simulation:
         self.dt = float(dt)
         self.domain = (lo, hi)
         if skin is not None:
-            self._call(lib.dem_set_skin, _real(skin, "skin"))
-        self._call(lib.dem_set_limits, _real(max_dt_fraction, "max_dt_fraction"),
-                   _real(max_speed, "max_speed"), _real(hertz_velocity, "hertz_velocity"))
+            self._call(lib.dem_set_skin, as_real(skin, "skin"))
+        self._call(lib.dem_set_limits, as_real(max_dt_fraction, "max_dt_fraction"),
+                   as_real(max_speed, "max_speed"), as_real(hertz_velocity, "hertz_velocity"))
         self._call(lib.dem_set_tangential_reduce, int(bool(tangential_reduce)))
 
     # ---- lifecycle ---------------------------------------------------------------------
@@ -299,8 +127,7 @@ class Simulation:
             h = self._handle()
             status = fn(h, *args)
             if status != lib.DEM_OK:
-                raise _ERRORS.get(status, DemError)(status,
-                                                    ffi.string(lib.dem_last_error(h)).decode())
+                raise error_for(status, ffi.string(lib.dem_last_error(h)).decode())
 
     # ---- materials and air -------------------------------------------------------------
     def add_material(self, material: Material) -> int:
@@ -320,70 +147,38 @@ class Simulation:
                  friction: Optional[float] = None, rolling_friction: Optional[float] = None,
                  cohesion: Optional[float] = None) -> None:
         """Overrides pair coefficients of two types (None keeps the mixed value)."""
-        checks = {"restitution": (restitution, lambda v: 0 < v <= 1, "in (0, 1]"),
-                  "friction": (friction, lambda v: v >= 0, ">= 0"),
-                  "rolling_friction": (rolling_friction, lambda v: v >= 0, ">= 0"),
-                  "cohesion": (cohesion, lambda v: v >= 0, ">= 0")}
-        for name, (value, ok, allowed) in checks.items():
-            if value is not None and (not np.isfinite(_real(value, name)) or not ok(value)):
-                raise ValueError(f"set_pair {name} = {value!r} is invalid: must be {allowed}")
-        keep = lambda v: -1.0 if v is None else float(v)  # noqa: E731
-        self._call(lib.dem_set_pair, _int32(type_a, "type_a"), _int32(type_b, "type_b"), keep(restitution), keep(friction),
-                   keep(rolling_friction), keep(cohesion))
+        self._call(lib.dem_set_pair, as_int32(type_a, "type_a"), as_int32(type_b, "type_b"),
+                   *pair_overrides(restitution, friction, rolling_friction, cohesion))
 
     def set_air(self, density: float = 1.2, viscosity: float = 1.8e-5,
                 velocity: Sequence[float] = (0.0, 0.0, 0.0), enabled: bool = True) -> None:
         """Drag of air (Schiller-Naumann sphere drag) on every particle."""
-        self._call(lib.dem_set_air, int(bool(enabled)), _real(density, "air density"),
-                   _real(viscosity, "air viscosity"),
-                   _dptr(_vec3(velocity, "air velocity")))
+        self._call(lib.dem_set_air, int(bool(enabled)), as_real(density, "air density"),
+                   as_real(viscosity, "air viscosity"),
+                   double_ptr(as_vec3(velocity, "air velocity")))
 
     # ---- particles -----------------------------------------------------------------------
     def add_particles(self, x, radius, material: int, v=None, omega=None, tag=None) -> np.ndarray:
         """Adds spheres at ``x`` (N, 3) with ``radius`` (scalar or (N,)) of type ``material``
         (scalar or (N,)); optional ``v``, ``omega`` (N, 3) and integer ``tag``. Returns ids."""
-        xs = _rows3(x, "x")
+        xs = as_rows3(x, "x")
         n = xs.shape[0]
-        r = _per_particle(radius, "radius", n, float)
+        r = as_per_particle(radius, "radius", n, float)
         if np.any(r <= 0):
             k = int(np.argmax(r <= 0))
             raise ValueError(f"radius[{k}] = {r[k]} is invalid: must be > 0 m")
-        t = _per_particle(material, "material", n, int)
+        t = as_per_particle(material, "material", n, int)
         if np.any((t < 0) | (t >= len(self._materials))):
             k = int(np.argmax((t < 0) | (t >= len(self._materials))))
             raise ValueError(f"material[{k}] = {t[k]} is not a material type: "
                              f"{len(self._materials)} materials are defined")
-        vs = None if v is None else _rows3(v, "v", n)
-        ws = None if omega is None else _rows3(omega, "omega", n)
-        tg = None if tag is None else _per_particle(tag, "tag", n, int)
+        vs = None if v is None else as_rows3(v, "v", n)
+        ws = None if omega is None else as_rows3(omega, "omega", n)
+        tg = None if tag is None else as_per_particle(tag, "tag", n, int)
         ids = np.zeros(n, dtype=np.int64)
-        self._call(lib.dem_add_particles, n, _dptr(xs), _dptr(r), _iptr(t), _dptr(vs),
-                   _dptr(ws), _iptr(tg), _lptr(ids))
+        self._call(lib.dem_add_particles, n, double_ptr(xs), double_ptr(r), int_ptr(t), double_ptr(vs),
+                   double_ptr(ws), int_ptr(tg), int64_ptr(ids))
         return ids
-
-    def _insert_args(self, radii, fractions, mass, count, mass_fractions, material, tag, v, seed,
-                     shortfall):
-        radii = np.ascontiguousarray(np.atleast_1d(np.asarray(radii, dtype=float)))
-        fractions = np.ascontiguousarray(np.atleast_1d(np.asarray(fractions, dtype=float)))
-        if radii.shape != fractions.shape or radii.ndim != 1:
-            raise ValueError(f"radii and fractions must be 1-D of equal length, got {radii.shape} "
-                             f"and {fractions.shape}")
-        if (mass is None) == (count is None):
-            raise ValueError("give exactly one of mass [kg] or count")
-        if mass is not None:
-            mass = _real(mass, "mass")
-            if not (math.isfinite(mass) and mass > 0):
-                raise ValueError(f"mass = {mass!r} kg is invalid: must be a finite mass > 0 kg")
-        if count is not None:
-            count = _integer(count, "count")
-            if not 0 < count < 2 ** 63:
-                raise ValueError(f"count = {count!r} is invalid: must be an integer in 1..2^63-1")
-        if shortfall not in _SHORTFALL:
-            raise ValueError(f"shortfall = {shortfall!r} is invalid: allowed {_SHORTFALL}")
-        vel = None if v is None else _vec3(v, "v")
-        return (len(radii), _dptr(radii), _dptr(fractions), int(bool(mass_fractions)),
-                float(mass or 0.0), int(count or 0), _int32(material, "material"),
-                _int32(tag, "tag"), _dptr(vel), _uint64(seed, "seed")), (radii, fractions, vel)
 
     def _insertion_report(self, what: str, shortfall: str) -> int:
         req, ins, stopped = ffi.new("int64_t *"), ffi.new("int64_t *"), ffi.new("int *")
@@ -391,12 +186,8 @@ class Simulation:
         self._call(lib.dem_insert_get_report, req, ins, mass, cap, stopped)
         self.last_insertion = InsertionReport(int(req[0]), int(ins[0]), float(mass[0]),
                                               float(cap[0]), bool(stopped[0]))
-        r = self.last_insertion
-        if r.inserted < r.requested and shortfall != "ignore":
-            if shortfall == "raise":
-                raise DemInsertionError(lib.DEM_ERR_ARGUMENT, r.message(what))
-            warnings.warn(r.message(what), DemInsertionShortfall, stacklevel=3)
-        return r.inserted
+        self.last_insertion.settle(what, shortfall)
+        return self.last_insertion.inserted
 
     def insert_box(self, lo, hi, radii, fractions, material: int, mass: Optional[float] = None,
                    count: Optional[int] = None, mass_fractions: bool = True, tag: int = 0,
@@ -408,11 +199,11 @@ class Simulation:
         (``DemInsertionShortfall``), "raise" (``DemInsertionError``) or "ignore". The numbers
         are in ``last_insertion`` (:class:`InsertionReport`) either way."""
         with self._lock:
-            args, keep = self._insert_args(radii, fractions, mass, count, mass_fractions,
+            args, keep = insertion_arguments(radii, fractions, mass, count, mass_fractions,
                                            material, tag, v, seed, shortfall)
-            lo3, hi3 = _vec3(lo, "lo"), _vec3(hi, "hi")
+            lo3, hi3 = as_vec3(lo, "lo"), as_vec3(hi, "hi")
             out = ffi.new("int64_t *")
-            self._call(lib.dem_insert_box, _dptr(lo3), _dptr(hi3), *args, out)
+            self._call(lib.dem_insert_box, double_ptr(lo3), double_ptr(hi3), *args, out)
             return self._insertion_report("insert_box", shortfall)
 
     def insert_mesh(self, mesh: int, radii, fractions, material: int, mass: Optional[float] = None,
@@ -420,17 +211,17 @@ class Simulation:
                     seed: int = 0, v=None, shortfall: str = "warn") -> int:
         """As ``insert_box``, inside the closed triangle mesh ``mesh``."""
         with self._lock:
-            args, keep = self._insert_args(radii, fractions, mass, count, mass_fractions,
+            args, keep = insertion_arguments(radii, fractions, mass, count, mass_fractions,
                                            material, tag, v, seed, shortfall)
             out = ffi.new("int64_t *")
-            self._call(lib.dem_insert_mesh, _int32(mesh, "mesh"), *args, out)
+            self._call(lib.dem_insert_mesh, as_int32(mesh, "mesh"), *args, out)
             return self._insertion_report("insert_mesh", shortfall)
 
     # ---- walls --------------------------------------------------------------------------
     def add_mesh(self, vertices, triangles, material: int, motion=None) -> int:
         """Adds a triangle-mesh wall (vertices (V, 3), triangles (T, 3) vertex indices) of type
         ``material``, static or with a ``Translation``, ``Rotation`` or ``BeltMotion``."""
-        vs = _rows3(vertices, "vertices")
+        vs = as_rows3(vertices, "vertices")
         tri = np.asarray(triangles)
         if tri.ndim != 2 or tri.shape[1] != 3 or not np.issubdtype(tri.dtype, np.integer):
             raise ValueError(f"triangles must be integers of shape (T, 3), got {tri.dtype} {tri.shape}")
@@ -442,8 +233,8 @@ class Simulation:
                              f"0..{vs.shape[0] - 1}")
         tri = np.ascontiguousarray(tri, dtype=np.int32)
         out = ffi.new("int *")
-        self._call(lib.dem_add_mesh, vs.shape[0], _dptr(vs), tri.shape[0], _iptr(tri),
-                   _int32(material, "material"), out)
+        self._call(lib.dem_add_mesh, vs.shape[0], double_ptr(vs), tri.shape[0], int_ptr(tri),
+                   as_int32(material, "material"), out)
         mesh = int(out[0])
         self._n_meshes += 1
         if motion is not None:
@@ -453,23 +244,23 @@ class Simulation:
     def add_plane(self, point, normal, material: int) -> int:
         """Adds an infinite static plane wall; particles live on the side ``normal`` points to."""
         out = ffi.new("int *")
-        self._call(lib.dem_add_plane, _dptr(_vec3(point, "point")), _dptr(_vec3(normal, "normal")),
-                   _int32(material, "material"), out)
+        self._call(lib.dem_add_plane, double_ptr(as_vec3(point, "point")), double_ptr(as_vec3(normal, "normal")),
+                   as_int32(material, "material"), out)
         self._n_meshes += 1
         return int(out[0])
 
     def set_motion(self, mesh: int, motion) -> None:
         """Gives a mesh a new motion from its present pose (None: it stops)."""
         if motion is None:
-            self._call(lib.dem_mesh_set_static, _int32(mesh, "mesh"))
+            self._call(lib.dem_mesh_set_static, as_int32(mesh, "mesh"))
         elif isinstance(motion, Translation):
-            self._call(lib.dem_mesh_set_translation, _int32(mesh, "mesh"), _dptr(motion.velocity))
+            self._call(lib.dem_mesh_set_translation, as_int32(mesh, "mesh"), double_ptr(motion.velocity))
         elif isinstance(motion, Rotation):
-            self._call(lib.dem_mesh_set_rotation, _int32(mesh, "mesh"), _dptr(motion.origin),
-                       _dptr(motion.axis), _real(motion.omega, "Rotation.omega"))
+            self._call(lib.dem_mesh_set_rotation, as_int32(mesh, "mesh"), double_ptr(motion.origin),
+                       double_ptr(motion.axis), as_real(motion.omega, "Rotation.omega"))
         elif isinstance(motion, BeltMotion):
-            self._call(lib.dem_mesh_set_belt, _int32(mesh, "mesh"),
-                       _int32(motion.belt, "BeltMotion.belt"), _real(motion.s0, "BeltMotion.s0"))
+            self._call(lib.dem_mesh_set_belt, as_int32(mesh, "mesh"),
+                       as_int32(motion.belt, "BeltMotion.belt"), as_real(motion.s0, "BeltMotion.s0"))
         else:
             raise ValueError(f"motion must be None, Translation, Rotation or BeltMotion, got "
                              f"{type(motion).__name__}")
@@ -482,24 +273,24 @@ class Simulation:
         rows = path.rows()
         out = ffi.new("int *")
         origin, u, w = path.axes()
-        self._call(lib.dem_add_belt, rows.shape[0], _dptr(rows), _dptr(origin), _dptr(u),
-                   _dptr(w), _real(speed, "speed"), _real(acceleration, "acceleration"), out)
+        self._call(lib.dem_add_belt, rows.shape[0], double_ptr(rows), double_ptr(origin), double_ptr(u),
+                   double_ptr(w), as_real(speed, "speed"), as_real(acceleration, "acceleration"), out)
         self._n_belts += 1
         return int(out[0])
 
     def set_belt_speed(self, belt: int, target_speed: float) -> None:
-        self._call(lib.dem_belt_set_speed, _int32(belt, "belt"),
-                   _real(target_speed, "target_speed"))
+        self._call(lib.dem_belt_set_speed, as_int32(belt, "belt"),
+                   as_real(target_speed, "target_speed"))
 
     def belt_state(self, belt: int) -> tuple[float, float]:
         """(displacement since start [m], current speed [m/s])."""
         d, s, length = ffi.new("double *"), ffi.new("double *"), ffi.new("double *")
-        self._call(lib.dem_belt_get_state, _int32(belt, "belt"), d, s, length)
+        self._call(lib.dem_belt_get_state, as_int32(belt, "belt"), d, s, length)
         return float(d[0]), float(s[0])
 
     def belt_length(self, belt: int) -> float:
         d, s, length = ffi.new("double *"), ffi.new("double *"), ffi.new("double *")
-        self._call(lib.dem_belt_get_state, _int32(belt, "belt"), d, s, length)
+        self._call(lib.dem_belt_get_state, as_int32(belt, "belt"), d, s, length)
         return float(length[0])
 
     def belt_frame_of_mesh(self, mesh: int) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
@@ -508,24 +299,24 @@ class Simulation:
         and in-plane normal, each (3,) (see ``BeltPath.frames``)."""
         s = ffi.new("double *")
         p, t, n = np.zeros(3), np.zeros(3), np.zeros(3)
-        self._call(lib.dem_mesh_get_belt_frame, _int32(mesh, "mesh"), s, _dptr(p), _dptr(t),
-                   _dptr(n))
+        self._call(lib.dem_mesh_get_belt_frame, as_int32(mesh, "mesh"), s, double_ptr(p), double_ptr(t),
+                   double_ptr(n))
         return float(s[0]), p, t, n
 
     def mesh_vertices(self, mesh: int) -> np.ndarray:
         """Current vertices (V, 3) of a mesh."""
         nv, nt = ffi.new("int64_t *"), ffi.new("int64_t *")
         with self._lock:  # the count and the copy must see the same mesh
-            self._call(lib.dem_mesh_get_counts, _int32(mesh, "mesh"), nv, nt)
+            self._call(lib.dem_mesh_get_counts, as_int32(mesh, "mesh"), nv, nt)
             out = np.zeros((nv[0], 3))
-            self._call(lib.dem_mesh_get_vertices, int(mesh), nv[0], _dptr(out))
+            self._call(lib.dem_mesh_get_vertices, int(mesh), nv[0], double_ptr(out))
         return out
 
     # ---- sinks ----------------------------------------------------------------------------
     def add_sink(self, lo, hi) -> int:
         """A box that removes particles whose centre enters it, counting their mass per tag."""
         out = ffi.new("int *")
-        self._call(lib.dem_add_sink, _dptr(_vec3(lo, "lo")), _dptr(_vec3(hi, "hi")), out)
+        self._call(lib.dem_add_sink, double_ptr(as_vec3(lo, "lo")), double_ptr(as_vec3(hi, "hi")), out)
         self._n_sinks += 1
         return int(out[0])
 
@@ -533,10 +324,10 @@ class Simulation:
         """Mass [kg] removed by the sink so far, per particle tag."""
         n = ffi.new("int64_t *")
         with self._lock:  # no step between the count and the copy
-            self._call(lib.dem_sink_get_count, _int32(sink, "sink"), n)
+            self._call(lib.dem_sink_get_count, as_int32(sink, "sink"), n)
             tags = np.zeros(n[0], dtype=np.int32)
             masses = np.zeros(n[0])
-            self._call(lib.dem_sink_get_masses, int(sink), n[0], _iptr(tags), _dptr(masses))
+            self._call(lib.dem_sink_get_masses, int(sink), n[0], int_ptr(tags), double_ptr(masses))
         return {int(t): float(m) for t, m in zip(tags, masses)}
 
     # ---- running and reading ------------------------------------------------------------------
@@ -548,7 +339,7 @@ class Simulation:
 
     def run(self, duration: float) -> None:
         """Advances by ``duration`` seconds (rounded to whole steps)."""
-        if not np.isfinite(_real(duration, "duration")) or duration < 0:
+        if not np.isfinite(as_real(duration, "duration")) or duration < 0:
             raise ValueError(f"duration must be >= 0 s, got {duration!r}")
         self.step(int(round(duration / self.dt)))
 
@@ -565,9 +356,9 @@ class Simulation:
             a = {k: np.zeros((n, 3)) for k in ("x", "v", "omega")}
             a.update(radius=np.zeros(n), mass=np.zeros(n), type=np.zeros(n, dtype=np.int32),
                      id=np.zeros(n, dtype=np.int64), tag=np.zeros(n, dtype=np.int32))
-            self._call(lib.dem_get_atoms, n, _dptr(a["x"]), _dptr(a["v"]), _dptr(a["omega"]),
-                       _dptr(a["radius"]), _dptr(a["mass"]), _iptr(a["type"]), _lptr(a["id"]),
-                       _iptr(a["tag"]))
+            self._call(lib.dem_get_atoms, n, double_ptr(a["x"]), double_ptr(a["v"]), double_ptr(a["omega"]),
+                       double_ptr(a["radius"]), double_ptr(a["mass"]), int_ptr(a["type"]), int64_ptr(a["id"]),
+                       int_ptr(a["tag"]))
         return a
 
     def extract_variable(self, name: str) -> float:

@@ -9,7 +9,8 @@ Typical use::
 """
 from afrlift.elevator.frames import WindowFrame, WindowGeometry
 from afrlift.elevator.infeed import Infeed
-from afrlift.elevator.material import MaterialConfig, WallConfig
+from afrlift.elevator.bulk_material import MaterialConfig
+from afrlift.elevator.wall_material import WallConfig
 from afrlift.elevator.psd import PSD
 from afrlift.elevator.record import RECORD_VERSION, RecordError, RunRecord
 from afrlift.elevator.request import CODE_VERSION, DemNumerics, MeasurementRequest

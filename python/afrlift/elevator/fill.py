@@ -22,7 +22,8 @@ import numpy as np
 from afrlift._atomic import atomic_path
 from afrlift._cache_files import read_or_missing
 from afrlift.elevator import geometry as geo
-from afrlift.elevator.material import MaterialConfig, WallConfig
+from afrlift.elevator.bulk_material import MaterialConfig
+from afrlift.elevator.wall_material import WallConfig
 from afrlift.elevator.psd import PSD
 from afrlift.elevator.scene_config import SceneConfig
 

@@ -139,7 +139,7 @@ def run_measurement(req: MeasurementRequest, cache_dir=None, vtk_prefix=None,
         entered = 0
 
         def bucket_local(i, x):
-            p, t, n = scene.bucket_frame(measured[i])
+            p, t, n = scene.bucket_anchor(measured[i])
             return geo.world_to_local(x[:, 0], x[:, 2], p, t, n), p
 
         while sim.time < t_end - 0.5 * dt:
@@ -148,7 +148,7 @@ def run_measurement(req: MeasurementRequest, cache_dir=None, vtk_prefix=None,
                 _, _, kind, i, ph = events[ev]
                 ev += 1
                 if kind == "enter" and sc.mode == "head":
-                    p, t, n = scene.bucket_frame(measured[i])
+                    p, t, n = scene.bucket_anchor(measured[i])
                     fill = fills[i]
                     y = fill.y.copy()
                     xx, zz = geo.local_to_world(fill.a, fill.n, p, t, n)
@@ -230,7 +230,7 @@ def _release_angles(scene, measured, tracker, atoms, release, prof) -> None:
         present = sid[pos] == ids if sid.size else np.zeros(ids.size, bool)
         x = atoms["x"][order[pos[present]]]
         r = atoms["radius"][order[pos[present]]]
-        p, t, n = scene.bucket_frame(measured[i])
+        p, t, n = scene.bucket_anchor(measured[i])
         a, nn = geo.world_to_local(x[:, 0], x[:, 2], p, t, n)
         held = mass[present][prof.contains(a, nn, margin=-(r + 0.01))].sum()
         left = 1.0 - held / mass.sum()
@@ -251,7 +251,7 @@ def _feed(sim, scene, req: MeasurementRequest, fed: dict, dt: float) -> None:
     z_feed = -sc.straight_length + sc.feed_height
     prof = scene.profile
     for k in range(len(scene.bucket_meshes)):
-        p, t, n = scene.bucket_frame(k)
+        p, t, n = scene.bucket_anchor(k)
         if t[1] < 0.99:  # only buckets on the up-leg
             continue
         z_top = p[1] + prof.depth / 2

@@ -7,7 +7,7 @@ from dataclasses import asdict, dataclass, field, fields
 
 from afrlift.validation import require, require_int, require_known_keys, require_real
 from afrlift.elevator.infeed import Infeed
-from afrlift.elevator.material import MaterialConfig
+from afrlift.elevator.bulk_material import MaterialConfig
 from afrlift.elevator.psd import PSD
 from afrlift.elevator.scene_config import SceneConfig
 

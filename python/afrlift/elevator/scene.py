@@ -12,7 +12,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from afrlift.elevator import geometry as geo
-from afrlift.elevator.material import MaterialConfig, WallConfig
+from afrlift.elevator.bulk_material import MaterialConfig
+from afrlift.elevator.wall_material import WallConfig
 from afrlift.elevator.psd import PSD
 from afrlift.elevator.scene_config import SceneConfig
 
@@ -48,16 +49,16 @@ class Scene:
     extra_sinks: dict[str, int] = field(default_factory=dict)
     y_range: tuple[float, float] = (0.0, 0.0)
 
-    def bucket_frame(self, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Current anchor, tangent, outward normal of bucket k, as scene (x, z): where the
-        core's belt motion has carried the bucket mesh."""
+    def bucket_anchor(self, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Bucket k's anchor point now, with the belt's tangent and outward normal there, as
+        scene (x, z): where the core's belt motion has carried the bucket mesh."""
         _, p, t, n = self.sim.belt_frame_of_mesh(self.bucket_meshes[k])
         xz = [0, 2]
         return p[xz], t[xz], n[xz]
 
     def bucket_angle(self, k: int) -> float:
         """Angle from the top of bucket k's anchor about the head pulley centre [rad]."""
-        p, _, _ = self.bucket_frame(k)
+        p, _, _ = self.bucket_anchor(k)
         return math.atan2(p[0], p[1])
 
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from typing import Protocol, Sequence
 
 from afrlift.elevator.infeed import Infeed
-from afrlift.elevator.material import MaterialConfig
+from afrlift.elevator.bulk_material import MaterialConfig
 from afrlift.elevator.psd import PSD
 from afrlift.elevator.record import RunRecord
 from afrlift.elevator.request import DemNumerics, MeasurementRequest

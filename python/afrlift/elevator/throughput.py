@@ -13,7 +13,7 @@ delivered flow saturates at capacity * v / pitch whatever the feed.
 from __future__ import annotations
 
 from afrlift.elevator.infeed import Infeed
-from afrlift.elevator.material import MaterialConfig
+from afrlift.elevator.bulk_material import MaterialConfig
 from afrlift.elevator.scene_config import SceneConfig
 
 

@@ -1,4 +1,5 @@
-"""MaterialConfig: the contact parameters of one bulk material (LIGGGHTS' meaning, SI units).
+"""MaterialConfig: one bulk material of the feed, as the contact parameters of its particles
+(LIGGGHTS' meaning, SI units) and its poured bulk density.
 
 One file means the same thing here as in a LIGGGHTS script (``gran model hertz tangential
 history rolling_friction cdt|epsd2 cohesion sjkr``). Particle–wall values are the pair
@@ -76,20 +77,3 @@ class MaterialConfig:
         require_known_keys(_OWNER, d, (f.name for f in fields(cls)))
         return cls(**dict(d))
 
-
-@dataclass(frozen=True)
-class WallConfig:
-    """The steel of buckets, casing, hood and chute. Same soft modulus as the particles so the
-    wall contact does not set a smaller time step than the particle contact."""
-
-    young: float = 5.0e6
-    """Young's modulus [Pa]."""
-    poisson: float = 0.3
-    """Poisson ratio [-]."""
-    density: float = 7800.0
-    """Density [kg/m^3] (enters nothing for a prescribed-motion wall but the type table)."""
-
-    def __post_init__(self) -> None:
-        require_real("WallConfig", "young", self.young, 1e4, 1e12)
-        require_real("WallConfig", "poisson", self.poisson, 0.0, 0.5, hi_open=True)
-        require_real("WallConfig", "density", self.density, 1.0, 2e4)

@@ -1,4 +1,5 @@
-"""Material parameters of one particle or wall type, as LIGGGHTS' material properties."""
+"""The contact material of one DEM particle or wall type (LIGGGHTS' material properties), and
+the time-step limits it sets for a sphere."""
 from __future__ import annotations
 
 import math
@@ -6,6 +7,10 @@ import numbers
 from dataclasses import dataclass
 
 import numpy as np
+
+from afrlift.dem._arguments import as_real
+from afrlift.dem._library import ffi, lib
+from afrlift.dem.errors import error_for
 
 ROLLING_MODELS = ("cdt", "epsd2")
 
@@ -56,3 +61,18 @@ class Material:
         if not isinstance(self.rolling_model, str) or self.rolling_model not in ROLLING_MODELS:
             raise ValueError(f"Material.rolling_model = {self.rolling_model!r} is invalid: "
                              f"allowed {ROLLING_MODELS}")
+
+
+def timestep_limits(material: Material, radius: float, hertz_velocity: float = 2.0) -> dict:
+    """Rayleigh and Hertz times [s] of a sphere of ``radius`` [m] and ``material``, the limits
+    ``Simulation.step`` checks (the core computes them): a step chosen before a simulation
+    exists. Returns {"rayleigh": t_R, "hertz": t_H}."""
+    if not isinstance(material, Material):
+        raise ValueError(f"material must be an afrlift.dem.Material, got {type(material).__name__}")
+    r, h = ffi.new("double *"), ffi.new("double *")
+    status = lib.dem_material_timesteps(material.young, material.poisson, material.density,
+                                        as_real(radius, "radius"),
+                                        as_real(hertz_velocity, "hertz_velocity"), r, h)
+    if status != lib.DEM_OK:
+        raise error_for(status, ffi.string(lib.dem_last_error(ffi.NULL)).decode())
+    return {"rayleigh": float(r[0]), "hertz": float(h[0])}
