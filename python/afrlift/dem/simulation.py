@@ -147,8 +147,8 @@ class Simulation:
                  friction: Optional[float] = None, rolling_friction: Optional[float] = None,
                  cohesion: Optional[float] = None) -> None:
         """Overrides pair coefficients of two types (None keeps the mixed value)."""
-        self._call(lib.dem_set_pair, as_int32(type_a, "type_a"), as_int32(type_b, "type_b"),
-                   *pair_overrides(restitution, friction, rolling_friction, cohesion))
+        values = pair_overrides(restitution, friction, rolling_friction, cohesion)  # checked first
+        self._call(lib.dem_set_pair, as_int32(type_a, "type_a"), as_int32(type_b, "type_b"), *values)
 
     def set_air(self, density: float = 1.2, viscosity: float = 1.8e-5,
                 velocity: Sequence[float] = (0.0, 0.0, 0.0), enabled: bool = True) -> None:
