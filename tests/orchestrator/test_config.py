@@ -125,9 +125,9 @@ def test_wrong_type_fails_at_composition_naming_key_and_value():
 
 
 @pytest.mark.parametrize("override, words", [
-    ("scene.slice_width=0.01", ["scene", "slice_width", "0.01", "allowed range"]),
-    ("materials.wood.restitution=1.5", ["materials.wood", "restitution", "1.5", "allowed range"]),
-    ("reward.red_threshold=1.2", ["reward", "red_threshold", "1.2", "allowed range"]),
+    ("scene.slice_width=0.01", ["scene", "slice_width", "0.01", "allowed: [0.125, 5.0]"]),
+    ("materials.wood.restitution=1.5", ["materials.wood", "restitution", "1.5", "allowed: [0.01, 1.0]"]),
+    ("reward.red_threshold=1.2", ["reward", "red_threshold", "1.2", "allowed: [0.0, 1.0)"]),
     ("rl.a3c.processes=0", ["rl.a3c", "processes", "0", "[1, 1024]"]),
     ("vision.train.lr=-1", ["vision.train", "lr", "-1", "(0.0, 1.0]"]),
     ("psd.fractions=[0.5,0.6,0.1]", ["psd", "fractions", "sum"]),

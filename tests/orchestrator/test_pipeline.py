@@ -128,4 +128,5 @@ def test_bad_value_on_the_command_line_exits_with_the_key_value_and_range(tmp_pa
                            "scene.pulley_radius=9", f"hydra.run.dir={tmp_path}"], cwd=ROOT,
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2
-    assert "scene" in proc.stderr and "pulley_radius = 9" in proc.stderr and "allowed range" in proc.stderr
+    assert "scene" in proc.stderr and "pulley_radius' = 9" in proc.stderr \
+        and "allowed: [0.05, 3.0]" in proc.stderr

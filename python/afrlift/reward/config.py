@@ -1,7 +1,8 @@
 """RewardConfig: every constant of the reward (article Section 2.2.4, Eq. 1) in one frozen record.
 
-Validated when built: a bad value raises ``ValueError`` naming the key, the value and the
-allowed range, so a Hydra config with a typo fails at start-up, not in the middle of training.
+Validated when built: a bad value raises :class:`~afrlift.validation.InvalidValue` (a
+``ValueError``) naming the key, the value and the allowed range, so a Hydra config with a typo
+fails at start-up, not in the middle of training.
 """
 from __future__ import annotations
 
