@@ -50,6 +50,9 @@ class A3CConfig:
     """Write one steps.csv row per environment step."""
     run_name: str = ""
     """Name of the run (computed at start when empty: a3c_seed<seed>_<time>)."""
+    tensorboard: bool = False
+    """Also write TensorBoard scalars (episode return, recent success rate, losses; step = global
+    episode) under ``<run_dir>/tensorboard``; needs the optional 'tensorboard' package."""
 
     def __post_init__(self) -> None:
         ints = {"processes": (1, 1024), "episodes_per_process": (0, 10**7), "max_steps": (1, 10**5),

@@ -32,7 +32,7 @@ NAME = "a3c"
 log = logging.getLogger("afrlift.pipeline")
 
 A3C_NON_RESULT_KEYS = ("run_name", "log_every_step", "checkpoint_every", "lock_timeout_s",
-                       "max_restarts", "start_method")
+                       "max_restarts", "start_method", "tensorboard")
 """A3CConfig fields that are not part of the agent's key."""
 
 
@@ -114,7 +114,8 @@ def run(inputs: AgentInputs, config: AgentConfig, cache: Cache) -> AgentResult:
     if not cached:
         cfg = dataclasses.replace(a3c, run_name=a3c.run_name or f"{inputs.experiment}-{key}")
         log.info("a3c %s: %d processes x %d episodes", key, cfg.processes, cfg.episodes_per_process)
-        A3CTrainer(cfg, factory, run_dir, n_actions=len(config.env.actions)).train(resume=True)
+        A3CTrainer(cfg, factory, run_dir, n_actions=len(config.env.actions),
+                   progress=inputs.progress).train(resume=True)
     summary = read_json(summary_path)
     out = AgentResult(key=key, dir=str(run_dir), cached=cached, summary=summary,
                       masks_key=inputs.masks.key, masks_precomputed=n_masks,

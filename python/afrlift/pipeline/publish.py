@@ -27,6 +27,8 @@ def _agent(res, plan: Plan, done: dict, out: pathlib.Path) -> list[str]:
     for name in A3C_FILES:
         if (d / name).exists():
             shutil.copyfile(d / name, a3c_out / name)
+    if (d / "tensorboard").is_dir():   # rl.a3c.tensorboard: tensorboard --logdir <run>/a3c/tensorboard
+        shutil.copytree(d / "tensorboard", a3c_out / "tensorboard", dirs_exist_ok=True)
     return figures.agent_figures(res, out / "figures")
 
 
