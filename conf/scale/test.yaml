@@ -3,7 +3,8 @@
 # minute on two CPU cores (the configuration the test suite runs). Keeps the article's physics,
 # materials and geometry and shrinks counts only: one bucket per record, a PSD of mostly the
 # two larger radii (~5x fewer spheres), a 0.5 m/s speed grid over 1.0-2.0 m/s (three records
-# per context), 32 x 64 images, one epoch of the segmenter, 2 A3C workers x 3 episodes of 6 steps.
+# per context), 32 x 64 images, one epoch of the segmenter, 2 A3C workers x 3 episodes of 6 steps,
+# 600 steps of the DQN baseline.
 #   python -m orchestrator +experiment=wood scale=test
 defaults:
   - laptop
@@ -35,3 +36,4 @@ evaluation:
   random_sweep_step: 0.5
   snapshots: 2
   agreement_records: 2
+  dqn_steps: 600

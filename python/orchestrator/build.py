@@ -58,6 +58,17 @@ def _photos_exist(data: DatasetConfig, base: pathlib.Path) -> None:
                               f"allowed: an existing folder of photos")
 
 
+def _baseline_installed(plan: Plan) -> None:
+    """The DQN baseline asked for (``evaluation.dqn_steps`` > 0) needs Stable-Baselines3: said at
+    start-up rather than after the fill and the training, so a run never comes back without the
+    comparison it was configured to make."""
+    import importlib.util
+    if plan.evaluation.dqn_steps > 0 and importlib.util.find_spec("stable_baselines3") is None:
+        raise ConfigError(f"config 'evaluation.dqn_steps' = {plan.evaluation.dqn_steps} asks for the "
+                          f"DQN baseline, which needs Stable-Baselines3 (not installed): "
+                          f"pip install 'afrlift[sb3]', or set evaluation.dqn_steps=0 to run without it")
+
+
 def build_plan(c: dict, base_dir: str | pathlib.Path = ".") -> Plan:
     """``c``: the resolved config as plain containers (``OmegaConf.to_container``)."""
     base = pathlib.Path(base_dir)
@@ -86,6 +97,7 @@ def build_plan(c: dict, base_dir: str | pathlib.Path = ".") -> Plan:
                  evaluation=_make("evaluation", from_mapping, EvaluationConfig, c["evaluation"]),
                  sweep=_make("sweep", from_mapping, SweepConfig, c["sweep"]),
                  cache_dir=path(c["paths"]["cache_dir"]), store_dir=path(c["paths"]["store_dir"]))
+    _baseline_installed(plan)
     # every request the stages will make can be built (slice width vs radii, speeds)
     m, cx = measure(plan), plan.rl_contexts
     for name in cx.materials:

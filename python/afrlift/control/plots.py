@@ -16,6 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from afrlift._atomic import atomic_path, write_text_atomic  # noqa: E402
+from afrlift._plotting import legend_below  # noqa: E402
 from afrlift.control.evaluate import EpisodeTrace  # noqa: E402
 from afrlift.control.logs import read_csv  # noqa: E402
 from afrlift.reward.overlay import draw_regions  # noqa: E402
@@ -65,7 +66,7 @@ def fig21_22_losses(episodes_csv: str | os.PathLike, path_total: str | os.PathLi
     ax.plot(ep, y, color="C0", lw=0.8, label="total loss")
     ax.plot(ep, running_mean(y, window), color="C1", lw=1.5, label=f"mean of {window} episodes")
     ax.set(xlabel="episode", ylabel="loss", title="Training: overall loss")
-    ax.legend()
+    legend_below(ax)
     out.append(_save(fig, path_total))
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.5))
     for ax, name in zip(axes, ("loss_policy", "loss_value")):
@@ -73,7 +74,7 @@ def fig21_22_losses(episodes_csv: str | os.PathLike, path_total: str | os.PathLi
         ax.plot(ep, y, color="C0", lw=0.8, label=name.replace("loss_", "") + " loss")
         ax.plot(ep, running_mean(y, window), color="C1", lw=1.5, label=f"mean of {window} episodes")
         ax.set(xlabel="episode", ylabel="loss")
-        ax.legend()
+        legend_below(ax)
     axes[0].set_title("policy loss")
     axes[1].set_title("value loss")
     out.append(_save(fig, path_policy_value))
@@ -94,7 +95,7 @@ def fig23_trace(trace: EpisodeTrace, path: str | os.PathLike) -> pathlib.Path:
     ax2.set_ylabel("mass per bucket [kg]")
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = ax2.get_legend_handles_labels()
-    ax.legend(h1 + h2, l1 + l2, loc="best")
+    legend_below(ax, h1 + h2, l1 + l2)
     return _save(fig, path)
 
 

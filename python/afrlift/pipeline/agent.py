@@ -74,14 +74,22 @@ class AgentResult(StageResult):
         return pathlib.Path(self.dir) / "model.pt"
 
 
+def experience(measure: StoreMeasure, masks: RecordMasks, contexts, env: EnvConfig) -> dict:
+    """What determines what an agent experiences in the environment (part of an agent's key):
+    the env, the contexts, the measurement's scene, materials, numerics, seed and radii, the
+    masks' key."""
+    m = measure
+    return {"env": dataclasses.asdict(env), "contexts": repr(contexts),
+            "measure": {"scene": m.scene.to_dict(),
+                        "materials": {k: mat.to_dict() for k, mat in m.materials},
+                        "dem": dataclasses.asdict(m.dem), "seed": m.seed, "radii": list(m.radii)},
+            "masks": masks.key}
+
+
 def agent_key(inputs: AgentInputs, config: AgentConfig, cache: Cache) -> str:
-    m = inputs.measure
-    return cache.key({"a3c": {k: v for k, v in config.a3c.to_dict().items() if k not in A3C_NON_RESULT_KEYS},
-                      "env": dataclasses.asdict(config.env), "contexts": repr(inputs.contexts),
-                      "measure": {"scene": m.scene.to_dict(),
-                                  "materials": {k: mat.to_dict() for k, mat in m.materials},
-                                  "dem": dataclasses.asdict(m.dem), "seed": m.seed, "radii": list(m.radii)},
-                      "masks": inputs.masks.key, "v": 1})
+    a3c = {k: v for k, v in config.a3c.to_dict().items() if k not in A3C_NON_RESULT_KEYS}
+    return cache.key({"a3c": a3c, **experience(inputs.measure, inputs.masks, inputs.contexts, config.env),
+                      "v": 1})
 
 
 def _success_share(episodes_csv: pathlib.Path) -> float:

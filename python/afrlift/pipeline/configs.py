@@ -223,6 +223,12 @@ class EvaluationConfig:
     """Frames shown per Table 4 trace (Figs. 24/26)."""
     agreement_records: int = 12
     """Records scored with segmenter and ground-truth masks (reward agreement)."""
+    dqn_steps: int = 6000
+    """Environment steps of the Stable-Baselines3 DQN baseline trained beside A3C on the same
+    environment and contexts, then played greedily on the same scenarios (stage ``dqn``;
+    0: off). Needs the optional extra: pip install 'afrlift[sb3]'."""
+    dqn_seed: int = 0
+    """Seed of the DQN baseline (network, exploration, replay sampling, environment resets)."""
 
     def __post_init__(self) -> None:
         o = "EvaluationConfig"
@@ -235,6 +241,10 @@ class EvaluationConfig:
                     "a speed step in (0, 5] m/s")
         for k in ("snapshots", "agreement_records"):
             require(is_int(getattr(self, k), 1, 10_000), o, k, getattr(self, k), "integer in [1, 10000]")
+        require(is_int(self.dqn_steps, 0, 10**8), o, "dqn_steps", self.dqn_steps,
+                "integer in [0, 10**8] (0: no DQN baseline)")
+        require(is_int(self.dqn_seed, 0, 2**31 - 1), o, "dqn_seed", self.dqn_seed,
+                "integer in [0, 2**31 - 1]")
 
 
 @dataclass(frozen=True)

@@ -127,7 +127,9 @@ def run(inputs: EvaluationInputs, config: EvaluationSettings, cache: Cache) -> E
 
 
 def needs(plan: Plan) -> tuple[str, ...]:
-    return ("segmenter", "a3c") if plan.vision.mask_source == "segmenter" else ("a3c",)
+    """The agent, its masks' segmenter and the DQN baseline (shown beside it) where enabled."""
+    seg = ("segmenter",) if plan.vision.mask_source == "segmenter" else ()
+    return seg + ("a3c",) + (("dqn",) if plan.evaluation.dqn_steps > 0 else ())
 
 
 def _agreement_records(plan: Plan) -> tuple[RunRecord, ...]:

@@ -10,6 +10,8 @@ import shutil
 
 import numpy as np
 
+from afrlift._plotting import legend_below
+
 from afrlift.pipeline.agent import AgentResult
 from afrlift.pipeline.evaluation import EvaluationResult
 from afrlift.pipeline.segmenter import SegmenterResult
@@ -147,7 +149,6 @@ def _sweep_plot(rows, path, title) -> None:
     ax2.set_ylim(-2, 102)
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = ax2.get_legend_handles_labels()
-    ax.legend(h1 + h2, l1 + l2, loc="best", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    legend_below(ax, h1 + h2, l1 + l2)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)

@@ -8,6 +8,7 @@ import shutil
 from afrlift.pipeline import figures
 from afrlift.pipeline.cache import link_or_copy
 from afrlift.pipeline.plan import Plan, measure, reward_masks
+from afrlift.pipeline.dqn import with_dqn
 from afrlift.pipeline.results import write_json
 
 A3C_FILES = ("steps.csv", "episodes.csv", "summary.json", "config.json", "events.jsonl", "model.pt")
@@ -39,13 +40,27 @@ def _evaluation(res, plan: Plan, done: dict, out: pathlib.Path) -> list[str]:
     write_json(ev_dir / "traces.json", res.traces)
     write_json(ev_dir / "sweeps.json", res.sweeps)
     write_json(ev_dir / "searches.json", res.searches)
-    plots.write_table(res.rows, ev_dir / "comparison.csv", ev_dir / "comparison.html",
-                      caption="Agent vs brute-force sweep and golden-section search")
+    plots.write_table(with_dqn(res.rows, done.get("dqn")), ev_dir / "comparison.csv",
+                      ev_dir / "comparison.html",
+                      caption="Agents (A3C, DQN) vs brute-force sweep and golden-section search")
     if res.table4:
         plots.write_table(res.table4, ev_dir / "table4.csv", ev_dir / "table4.html",
                           caption="Table 4 (this run)")
     return figures.evaluation_figures(res, measure(plan), reward_masks(plan, done.get("segmenter")),
                                       plan.evaluation.snapshots, out / "figures")
+
+
+def _dqn(res, plan: Plan, done: dict, out: pathlib.Path) -> list[str]:
+    from afrlift.control import plots
+    d, dqn_out = pathlib.Path(res.dir), out / "dqn"
+    dqn_out.mkdir(exist_ok=True)
+    shutil.copyfile(d / "summary.json", dqn_out / "summary.json")
+    link_or_copy(d / "weights.pt", dqn_out / "weights.pt")
+    write_json(dqn_out / "traces.json", res.traces)
+    if res.rows:
+        plots.write_table(res.rows, dqn_out / "scenarios.csv", dqn_out / "scenarios.html",
+                          caption="DQN baseline: greedy episode per scenario")
+    return []
 
 
 def _sweep(res, plan: Plan, done: dict, out: pathlib.Path) -> list[str]:
@@ -57,7 +72,7 @@ def _sweep(res, plan: Plan, done: dict, out: pathlib.Path) -> list[str]:
     return figures.sweep_figures(res, out / "figures")
 
 
-PUBLISHERS = {"segmenter": _segmenter, "a3c": _agent, "evaluate": _evaluation, "sweep": _sweep}
+PUBLISHERS = {"segmenter": _segmenter, "a3c": _agent, "dqn": _dqn, "evaluate": _evaluation, "sweep": _sweep}
 
 
 def publish(name: str, result, plan: Plan, done: dict, out: pathlib.Path) -> list[str]:

@@ -1,8 +1,15 @@
-"""report.html: this run's figures and Tables 1-4 beside the article's values.
+"""report.html: a summary for the engineer, then this run's figures and Tables 1-4 beside the
+article's values.
 
 One self-contained HTML file in the run directory, built from the stages' typed results;
 figures are PNG files under ``figures/`` referenced by relative paths, so the directory can be
-copied or zipped as a whole. One function per section.
+copied or zipped as a whole. The summary and warnings come first (:mod:`report_summary`), then
+one section per entry of :data:`SECTIONS`.
+
+Adding a section: write ``section(plan, result, results) -> str`` (HTML; "" shows nothing) for
+the stage whose result it reads and add ``(stage name, section)`` to :data:`SECTIONS` where it
+belongs; several sections may read one stage (the stage's figures follow the last of them). A
+check that should warn at the top goes into :data:`report_summary.WARNINGS`.
 """
 from __future__ import annotations
 
@@ -10,23 +17,26 @@ import html
 import json
 import pathlib
 
+from afrlift.pipeline.dqn import with_dqn
 from afrlift.pipeline.plan import Plan
+from afrlift.pipeline.report_html import CSS, Col, figure, grid, percent, psd_text, ratio, speed, table
+from afrlift.pipeline.report_summary import summary_section
 
 ARTICLE_TABLE1 = {  # Table 1 of the article
-    "Resolution": ("496 x 320", "496 x 320"), "Training images": ("3380", "3380"),
-    "Testing images": ("820", "820"), "Batch size": ("8", "8"), "Epochs": ("30", "68"),
+    "Resolution [px]": ("496 x 320", "496 x 320"), "Training images": ("3380", "3380"),
+    "Testing images": ("820", "820"), "Batch size [images]": ("8", "8"), "Epochs": ("30", "68"),
     "Learning rate": ("1e-3", "1e-4"), "Optimizer": ("Adam", "Adam"), "Loss function": ("BCE", "BCE"),
     "Trainable parameters": ("31,037,633", "149,820,143"),
 }
 ARTICLE_TABLE2 = {"Processes (environments)": "10", "Episodes per process": "22",
                   "Max steps per episode": "25", "Learning rate": "1e-3", "Discount factor": "0.99",
                   "Hidden layers": "2", "Hidden neurons/layer": "32", "Optimizer": "Adam",
-                  "Particle radii": "3, 1.5, 0.5 cm"}
+                  "Particle radii [cm]": "3, 1.5, 0.5"}
 ARTICLE_TABLE3 = {"Dice": (0.9725, 0.9736), "Precision": (0.9723, 0.9723), "IoU": (0.9644, 0.9665)}
 ARTICLE_TABLE4 = {"wood": {"psd": "21/17/62", "initial_speed": 1.8, "final_speed": 1.05,
-                           "m_i": "2.9301", "m_o": "2.7993"},
+                           "m_i": 2.9301, "m_o": 2.7993},
                   "paper": {"psd": "43/5/52", "initial_speed": 1.0, "final_speed": 1.5,
-                            "m_i": "1.4779", "m_o": "1.4750"}}
+                            "m_i": 1.4779, "m_o": 1.4750}}
 
 FIGURE_CAPTIONS = {
     "fig14": "Fig. 14: UNET training and test loss", "fig15": "Fig. 15: UNET test dice per epoch",
@@ -39,50 +49,30 @@ FIGURE_CAPTIONS = {
     "fig25": "Fig. 25: paper evaluation trace", "fig26": "Fig. 26: paper evaluation snapshots",
     "figA1": "Fig. A1: Appendix A speed sweep (wood)", "figA2": "Fig. A2: Appendix A speed sweep (paper)",
 }
-
-CSS = """body{font-family:sans-serif;max-width:1100px;margin:1em auto;padding:0 1em;color:#222}
-table{border-collapse:collapse;margin:.6em 0}td,th{border:1px solid #bbb;padding:3px 7px;font-size:13px}
-th{background:#eee}caption{font-weight:bold;text-align:left;padding:3px}
-figure{display:inline-block;margin:.5em;vertical-align:top;max-width:100%}
-figure img{max-width:520px;border:1px solid #ccc}figcaption{font-size:12px;max-width:520px}
-.note{color:#555;font-size:13px}code{background:#f4f4f4;padding:0 3px}"""
-
-
-def _fmt(v) -> str:
-    if isinstance(v, float):
-        return f"{v:.4g}"
-    return str(v)
-
-
-def _table(header: list[str], rows: list[list], caption: str = "") -> str:
-    h = [f"<table><caption>{html.escape(caption)}</caption>" if caption else "<table>",
-         "<tr>" + "".join(f"<th>{html.escape(str(c))}</th>" for c in header) + "</tr>"]
-    for r in rows:
-        h.append("<tr>" + "".join(f"<td>{html.escape(_fmt(c))}</td>" for c in r) + "</tr>")
-    h.append("</table>")
-    return "\n".join(h)
+STAGE_HEADERS = ("Stage", "Wall time [s]", "From cache", "Notes")
 
 
 def _figure(name: str) -> str:
     cap = FIGURE_CAPTIONS.get(name.split("_")[0], name)
     if name.startswith("trace_"):
         cap = f"Evaluation trace of {name[6:-4]} (as Figs. 23/25)"
-    return (f'<figure><img src="figures/{html.escape(name)}" alt="{html.escape(cap)}">'
-            f"<figcaption>{html.escape(cap)}</figcaption></figure>")
+    return figure(name, cap)
 
 
 def write_report(plan: Plan, results: dict, figures: dict, timings: dict,
                  out: pathlib.Path) -> pathlib.Path:
     """Write ``out/report.html``. ``results``: stage name -> result; ``figures``: stage name ->
     figure file names; ``timings``: stage name -> wall seconds."""
-    parts = [_head(plan, out), _stages(plan, results, timings)]
-    for name, section in SECTIONS:
-        if name in results:
-            parts.append(section(plan, results[name], results))
+    parts = [_head(plan, out), summary_section(plan, results), _stages(plan, results, timings)]
+    for k, (name, section) in enumerate(SECTIONS):
+        if name not in results:
+            continue
+        parts.append(section(plan, results[name], results))
+        if all(other != name for other, _ in SECTIONS[k + 1:]):    # the stage's last section
             parts += [_figure(f) for f in figures.get(name, []) if (out / "figures" / f).exists()]
     parts.append("</body></html>")
     path = out / "report.html"
-    path.write_text("\n".join(parts), encoding="utf-8")
+    path.write_text("\n".join(p for p in parts if p), encoding="utf-8")
     return path
 
 
@@ -96,22 +86,40 @@ def _head(plan: Plan, out: pathlib.Path) -> str:
             f"</code>.</p>")
 
 
+def _stage_note(name: str, res) -> str:
+    if name == "fill":
+        return f"{res.simulated} simulated of {res.states} states"
+    if name == "a3c":
+        return f"{res.summary.get('episodes')} episodes, {res.summary.get('distinct_states')} distinct states"
+    if name == "dqn":
+        return f"{res.summary.get('timesteps')} steps, {res.summary.get('n_simulations')} distinct states"
+    return ""
+
+
 def _stages(plan: Plan, results: dict, timings: dict) -> str:
     rows = []
     for name, d in timings.items():
-        cached = getattr(results.get(name), "cached", None)
-        extra = ""
-        if name == "fill" and "fill" in results:
-            extra = f"{results['fill'].simulated} simulated / {results['fill'].states} states"
-        rows.append([name, round(d, 1), "" if cached is None else ("yes" if cached else "no"), extra])
+        res = results.get(name)
+        cached = getattr(res, "cached", None)
+        if name == "fill" and res is not None:      # a count of records, not a flag
+            cached = f"{res.cached} of {res.states} records"
+        rows.append([name, round(d, 1), "–" if cached is None else cached,
+                     _stage_note(name, res) if res is not None else ""])
     s = plan.scene
+    width = f"periodic slice {s.slice_width:g} m wide" if s.slice else "full width"
     return "\n".join([
-        _table(["stage", "wall [s]", "cached", "notes"], rows, "Stages of this run"),
-        f"<p class='note'>Scene: {'periodic slice ' + str(s.slice_width) + ' m' if s.slice else 'full width'}"
-        f", {s.buckets_measured} bucket(s) measured per record, mode {s.mode}; "
-        f"speed grid {plan.env.speed_grid} m/s over {plan.env.speed_min}-{plan.env.speed_max} m/s. "
-        f"Masses are kg per bucket of the simulated width; the article's m_i/m_o (Table 4) are "
-        f"of its own elevator.</p>"])
+        "<h2>Stages of this run</h2>", grid(STAGE_HEADERS, rows),
+        f"<p class='note'>Scene: {width}, {s.buckets_measured} bucket(s) measured per record, "
+        f"mode {html.escape(s.mode)}; speed grid {plan.env.speed_grid:g} m/s over "
+        f"{plan.env.speed_min:g}-{plan.env.speed_max:g} m/s. Masses are kg per bucket of the "
+        f"simulated width; the article's m_i/m_o (Table 4) are of its own elevator, so compare "
+        f"the ratio m_o/m_i.</p>"])
+
+
+def _amp_text(amp: dict) -> str:
+    """The segmenter's precision, e.g. ``float32 on cpu (amp='off')``."""
+    return (f"{amp.get('dtype', '?')} on {amp.get('device', '?')}"
+            + (f" ({amp['reason']})" if amp.get("reason") else ""))
 
 
 def _segmentation(plan: Plan, seg, results: dict) -> str:
@@ -122,16 +130,16 @@ def _segmentation(plan: Plan, seg, results: dict) -> str:
     t3 = seg.table3
     return "\n".join([
         "<h2>Segmentation (Section 3.1)</h2>",
-        _table(["", f"this run ({seg.model.upper()})", "article UNET", "article TransUNET"],
-               [[k, m, *ARTICLE_TABLE1[k]] for k, m in zip(ARTICLE_TABLE1, mine)],
-               "Table 1: DL training specifications"),
-        _table(["metric", "this run: synthetic test", "this run: shifted set", "article UNET",
-                "article TransUNET"],
-               [[k, t3["test"][k.lower()], t3["shifted"][k.lower()], *ARTICLE_TABLE3[k]]
-                for k in ARTICLE_TABLE3], "Table 3: DL evaluation results"),
+        grid(["", f"This run ({seg.model.upper()})", "Article UNET", "Article TransUNET"],
+             [[k, m, *ARTICLE_TABLE1[k]] for k, m in zip(ARTICLE_TABLE1, mine)],
+             "Table 1: DL training specifications"),
+        grid(["Metric [-]", "This run: synthetic test", "This run: shifted set", "Article UNET",
+              "Article TransUNET"],
+             [[k, t3["test"][k.lower()], t3["shifted"][k.lower()], *ARTICLE_TABLE3[k]]
+              for k in ARTICLE_TABLE3], "Table 3: DL evaluation results"),
         f"<p class='note'>Training {seg.train_seconds:.0f} s, best test dice {seg.best_dice:.4f} at "
-        f"epoch {seg.best_epoch}; mixed precision: {html.escape(json.dumps(seg.amp))}. The shifted "
-        f"set stands in for the article's real photographs.</p>"])
+        f"epoch {seg.best_epoch}; precision {html.escape(_amp_text(seg.amp))}. The shifted set "
+        f"stands in for the article's real photographs.</p>"])
 
 
 def _dataset(plan: Plan, ds, results: dict) -> str:
@@ -140,83 +148,155 @@ def _dataset(plan: Plan, ds, results: dict) -> str:
             f"{ds.images[0]} / {ds.images[1]} / {ds.images[2]} (train / test / shifted) images.</p>")
 
 
+def _contexts(plan: Plan) -> str:
+    if plan.training_contexts:
+        return table([Col("material", "Material"), Col("psd", "PSD 3/1.5/0.5 cm [mass %]"),
+                      Col("infeed", "Infeed rate [m/s]")],
+                     [{"material": c.material, "psd": psd_text(c.psd), "infeed": c.infeed_rate}
+                      for c in plan.training_contexts], "Training contexts (drawn uniformly)")
+    cx = plan.rl_contexts
+    return (f"<p class='note'>Training contexts: {html.escape(', '.join(cx.materials))}, PSDs drawn "
+            f"from a Dirichlet distribution ({html.escape(cx.kind)}).</p>")
+
+
 def _rl(plan: Plan, a3c, results: dict) -> str:
     s, c = a3c.summary, plan.a3c
     mine = [c.processes, c.episodes_per_process, min(c.max_steps, plan.env.max_steps), c.lr, c.gamma,
-            2, c.hidden, "Adam (shared)", ", ".join(f"{100 * r:g}" for r in plan.psd.radii) + " cm"]
+            2, c.hidden, "Adam (shared)", ", ".join(f"{100 * r:g}" for r in plan.psd.radii)]
     return "\n".join([
         "<h2>Reinforcement learning (Section 3.2)</h2>",
-        _table(["", "this run", "article"], [[k, m, v] for (k, v), m in zip(ARTICLE_TABLE2.items(), mine)],
-               "Table 2: RL training specifications"),
-        f"<p class='note'>{s.get('episodes')} episodes, {s.get('env_steps')} env steps, "
-        f"{s.get('optimizer_steps')} optimizer steps, {s.get('distinct_states')} distinct states "
-        f"(= simulations needed), {s.get('worker_deaths')} worker deaths; success in the last 20 % "
-        f"of training episodes {a3c.train_success_last20pct:.2f}. "
-        f"Contexts: <code>{html.escape(repr(plan.contexts))[:400]}</code></p>"])
+        grid(["", "This run", "Article"], [[k, m, v] for (k, v), m in zip(ARTICLE_TABLE2.items(), mine)],
+             "Table 2: RL training specifications"),
+        _contexts(plan), _agents(plan, results),
+        f"<p class='note'>A3C: {s.get('episodes')} episodes, {s.get('env_steps')} env steps, "
+        f"{s.get('optimizer_steps')} optimizer steps, {s.get('worker_deaths')} worker deaths.</p>"])
 
 
-COMPARISON_COLUMNS = ("scenario", "material", "psd", "start_speed", "final_speed", "agent_success",
-                      "agent_steps", "agent_failure", "agent_cycle_states", "agent_outlet_share",
-                      "sweep_optimum_speed", "sweep_optimum_share",
-                      "search_speed", "search_success", "search_simulations", "within_one_step",
-                      "within_smallest_step", "sweep_lowest_success_speed",
-                      "within_one_step_of_lowest_success")
+AGENT_COLS = (Col("agent", "Agent"), Col("budget", "Training budget"),
+              Col("episodes", "Training episodes"), Col("steps", "Training env steps"),
+              Col("states", "Distinct states in training (= simulations) [count]"),
+              Col("train_success", "Training success (A3C: last 20 % of episodes; DQN: all) [%]", percent),
+              Col("success", "Evaluation success [%]", percent),
+              Col("share", "Mean outlet share m_o/m_i [%]", percent),
+              Col("eval_states", "Distinct states its greedy episodes visited [count]"))
 
 
-def _table4(ev) -> str:
+def visited_states(traces: list) -> int:
+    """Distinct (context, speed) states of greedy traces (``EpisodeTrace.to_dict()``)."""
+    return len({(json.dumps(t["scenario"]["context"], sort_keys=True), round(float(v), 6))
+                for t in traces for v in t["speeds"]})
+
+
+def _agents(plan: Plan, results: dict) -> str:
+    """A3C beside the DQN baseline: cost of training and result of the greedy evaluation."""
+    a3c, ev, dqn = results.get("a3c"), results.get("evaluate"), results.get("dqn")
+    rows = []
+    if a3c is not None:
+        s = a3c.summary
+        rows.append({"agent": "A3C", "budget": f"{plan.a3c.processes} x {plan.a3c.episodes_per_process} episodes",
+                     "episodes": s.get("episodes"), "steps": s.get("env_steps"),
+                     "states": s.get("distinct_states"), "train_success": a3c.train_success_last20pct,
+                     **({"success": ev.metrics["success_rate"], "share": ev.metrics["mean_outlet_share"],
+                         "eval_states": visited_states(ev.traces)} if ev is not None else {})})
+    if dqn is not None:
+        s = dqn.summary
+        rows.append({"agent": "DQN (Stable-Baselines3)", "budget": f"{s.get('timesteps')} steps",
+                     "episodes": s.get("episodes"), "steps": s.get("timesteps"),
+                     "states": s.get("n_simulations"),
+                     "train_success": s["successes"] / s["episodes"] if s.get("episodes") else None,
+                     "success": dqn.metrics["success_rate"], "share": dqn.metrics["mean_outlet_share"],
+                     "eval_states": visited_states(dqn.traces)})
+    return table(AGENT_COLS, rows, "Agents: training cost and evaluation") if rows else ""
+
+
+TABLE4_COLS = (Col("material", "Case"), Col("psd", "PSD [mass %]"), Col("a_psd", "Article PSD"),
+               Col("initial_speed", "Initial speed [m/s]", speed), Col("a_initial", "Article", speed),
+               Col("final_speed", "Final speed [m/s]", speed), Col("a_final", "Article", speed),
+               Col("m_i", "m_i [kg/bucket, simulated width]"), Col("m_o", "m_o [kg/bucket, simulated width]"),
+               Col("ratio", "m_o/m_i [-]", ratio), Col("a_ratio", "Article m_o/m_i", ratio),
+               Col("a_m", "Article m_i / m_o [kg/bucket]"), Col("success", "Success"),
+               Col("steps", "Steps"))
+
+
+def _table4(plan: Plan, ev) -> str:
     rows = []
     for r in ev.table4:
         a = ARTICLE_TABLE4[r["material"]]
-        rows.append([r["material"], r["psd"], a["psd"], r["initial_speed"], a["initial_speed"],
-                     r["final_speed"], a["final_speed"], r["m_i"], a["m_i"], r["m_o"], a["m_o"],
-                     r["success"], r["steps"]])
+        rows.append({**r, "a_psd": a["psd"], "a_initial": a["initial_speed"], "a_final": a["final_speed"],
+                     "ratio": r["m_o"] / r["m_i"] if r["m_i"] else float("nan"),
+                     "a_ratio": a["m_o"] / a["m_i"], "a_m": f"{a['m_i']} / {a['m_o']}"})
     if not rows:
         return ("<p class='note'>Table 4: no Table 4 scenario of a trained material in this run "
-                "(article: wood 21/17/62 %, 1.8 -> 1.05 m/s; paper 43/5/52 %, 1.0 -> 1.5 m/s).</p>")
-    return _table(["case", "PSD [%]", "article", "initial v", "article", "final v", "article",
-                   "m_i [kg/bucket]", "article", "m_o [kg/bucket]", "article", "success", "steps"],
-                  rows, "Table 4: RL testing (this run beside the article)")
+                "(article: wood 21/17/62 %, 1.8 -> 1.05 m/s, m_o/m_i 0.955; paper 43/5/52 %, "
+                "1.0 -> 1.5 m/s, m_o/m_i 0.998).</p>")
+    s = plan.scene
+    width = f"a {100 * s.slice_width:g} cm slice" if s.slice else "the full bucket width"
+    return (table(TABLE4_COLS, rows, "Table 4: RL testing (this run beside the article)")
+            + f"<p class='note'>Our masses are kg per bucket of {width}; compare the ratio m_o/m_i "
+              f"with the article's.</p>")
+
+
+AGENT_ROW_COLS = (Col("scenario", "Scenario"), Col("material", "Material"),
+                  Col("psd", "PSD 3/1.5/0.5 cm [mass %]"), Col("start_speed", "Start speed [m/s]", speed),
+                  Col("final_speed", "A3C end speed [m/s]", speed),
+                  Col("agent_outlet_share", "A3C outlet share [%]", percent),
+                  Col("agent_success", "A3C success"), Col("agent_steps", "A3C steps"),
+                  Col("agent_failure", "A3C failure"), Col("agent_cycle_states", "A3C cycle [m/s]"),
+                  Col("agent_simulations", "A3C states visited [count]"),
+                  Col("dqn_final_speed", "DQN end speed [m/s]", speed),
+                  Col("dqn_outlet_share", "DQN outlet share [%]", percent),
+                  Col("dqn_success", "DQN success"), Col("dqn_steps", "DQN steps"),
+                  Col("dqn_failure", "DQN failure"), Col("dqn_simulations", "DQN states visited [count]"))
+BASELINE_COLS = (Col("scenario", "Scenario"),
+                 Col("sweep_optimum_speed", "Sweep optimum speed [m/s]", speed),
+                 Col("sweep_optimum_share", "Sweep optimum outlet share [%]", percent),
+                 Col("sweep_lowest_success_speed", "Lowest successful speed [m/s]", speed),
+                 Col("sweep_simulations", "Sweep simulations [count]"),
+                 Col("search_speed", "Golden-section speed [m/s]", speed),
+                 Col("search_share", "Golden-section outlet share [%]", percent),
+                 Col("search_success", "Golden-section success"),
+                 Col("search_simulations", "Golden-section simulations [count]"),
+                 Col("within_one_step", "A3C within one action of the optimum"),
+                 Col("within_smallest_step", "A3C within the smallest action of the optimum"),
+                 Col("within_one_step_of_lowest_success", "A3C within one action of the lowest success"))
 
 
 def _evaluation(plan: Plan, ev, results: dict) -> str:
-    m, cols = ev.metrics, COMPARISON_COLUMNS
-    parts = ["<h2>Evaluation</h2>", _table4(ev),
-             _table(list(cols), [[r.get(k, "") for k in cols] for r in ev.rows],
-                    "Agent beside the baselines (brute-force sweep, golden-section search)"),
-             f"<p class='note'>Agent success {m['success_rate']:.2f}, final speed within one "
-             f"action (the largest speed change) of the sweep optimum (its highest outlet share) "
-             f"{m['within_one_step']:.2f}, within the smallest change "
-             f"{m.get('within_smallest_step', float('nan')):.2f}, within one action of the "
-             f"sweep's lowest successful speed "
-             f"{m.get('within_one_step_of_lowest_success', float('nan')):.2f}, mean outlet share "
-             f"{m['mean_outlet_share']:.3f} over {m['scenarios']} scenarios; the sweep finds a "
-             f"successful speed in {m['sweep_success_rate']:.2f} of them, the search in "
-             f"{m['search_success_rate']:.2f}.</p>"]
-    cycles = [r for r in ev.rows if r.get("agent_cycle")]
-    if cycles:   # a greedy policy that revisits a failing state loops there until truncation
-        parts.append("<p class='note'><b>Cycles (failures):</b> " + "; ".join(
-            f"{html.escape(str(r['scenario']))} ({r['material']} {r['psd']}): "
-            f"{html.escape(str(r['agent_cycle_states']))} m/s" for r in cycles) + ".</p>")
+    m = ev.metrics
+    rows = with_dqn(ev.rows, results.get("dqn"))
+    cols = [c for c in AGENT_ROW_COLS if not c.key.startswith("dqn_") or "dqn" in results]
+    parts = ["<h2>Evaluation</h2>", _table4(plan, ev),
+             table(cols, rows, "Agents per scenario (greedy episodes)"),
+             table(BASELINE_COLS, rows, "Baselines per scenario (brute-force sweep, golden-section search)"),
+             f"<p class='note'>A3C success {percent(m['success_rate'])} %, end speed within one "
+             f"action (the largest speed change) of the sweep optimum in {percent(m['within_one_step'])} %, "
+             f"within the smallest change in {percent(m.get('within_smallest_step', float('nan')))} %, "
+             f"mean outlet share {percent(m['mean_outlet_share'])} % over {m['scenarios']} scenarios; "
+             f"the sweep finds a successful speed in {percent(m['sweep_success_rate'])} % of them, the "
+             f"search in {percent(m['search_success_rate'])} %.</p>"]
     ag = ev.agreement
     if ag:
-        parts.append(_table(["records", "mean |dR|", "max |dR|", "mean |d share|", "same branch",
-                             "share correlation"],
-                            [[ag["n"], ag["mean_abs_reward_diff"], ag["max_abs_reward_diff"],
-                              ag["mean_abs_share_diff"], ag["branch_agreement"], ag["share_correlation"]]],
-                            "Reward from segmenter masks vs ground-truth masks (Eq. 1)"))
+        parts.append(grid(["Records", "Mean |dR| [-]", "Max |dR| [-]", "Mean |d share| [-]",
+                           "Same branch [-]", "Share correlation [-]"],
+                          [[ag["n"], ag["mean_abs_reward_diff"], ag["max_abs_reward_diff"],
+                            ag["mean_abs_share_diff"], ag["branch_agreement"], ag["share_correlation"]]],
+                          "Reward from segmenter masks vs ground-truth masks (Eq. 1)"))
     return "\n".join(parts)
 
 
-SWEEP_COLUMNS = ("speed", "m_i", "m_o", "outlet_share", "fallback_share", "hood_share", "window_share",
-                 "reward", "branch", "record_wall_s")
+SWEEP_COLS = (Col("speed", "Belt speed [m/s]", speed), Col("m_i", "m_i [kg/bucket]"),
+              Col("m_o", "m_o [kg/bucket]"), Col("outlet_share", "Outlet share m_o/m_i [%]", percent),
+              Col("fallback_share", "Fall-back share [%]", percent), Col("hood_share", "Hood share [%]", percent),
+              Col("window_share", "Segmentation outside red [%]", percent), Col("reward", "Reward Eq. (1) [-]"),
+              Col("branch", "Eq. (1) branch"), Col("record_wall_s", "Record wall time [s]"))
 
 
 def _sweep(plan: Plan, sw, results: dict) -> str:
     return "\n".join(["<h2>Appendix A: speed sweep</h2>",
-                      _table(list(SWEEP_COLUMNS), [[r[k] for k in SWEEP_COLUMNS] for r in sw.rows],
-                             f"Appendix A sweep ({sw.mask_source} masks)")])
+                      table(SWEEP_COLS, sw.rows, f"Appendix A sweep of {sw.material}, PSD "
+                                                 f"{psd_text(sw.psd)} % ({sw.mask_source} masks)")])
 
 
-SECTIONS = (("segmenter", _segmentation), ("dataset", _dataset), ("a3c", _rl), ("evaluate", _evaluation),
-            ("sweep", _sweep))
-"""The report's sections in order, by the stage whose result they show."""
+SECTIONS = [("segmenter", _segmentation), ("dataset", _dataset), ("a3c", _rl), ("evaluate", _evaluation),
+            ("sweep", _sweep)]
+"""The report's sections in order: (name of the stage whose result it shows, section function)."""

@@ -5,6 +5,7 @@ import io
 import os
 
 from afrlift._atomic import write_bytes_atomic
+from afrlift._plotting import legend_below
 
 
 def _save(fig, path) -> None:
@@ -26,7 +27,7 @@ def plot_curves(history: list[dict], out_dir: str | os.PathLike, title: str) -> 
     ax.plot(ep, [h["train_loss"] for h in history], "o-", label="train")
     ax.plot(ep, [h["test_loss"] for h in history], "s-", label="test")
     ax.set_xlabel("epoch"); ax.set_ylabel("BCE loss"); ax.set_title(f"{title}: loss")
-    ax.grid(alpha=0.3); ax.legend()
+    ax.grid(alpha=0.3); legend_below(ax)
     _save(fig, paths[0]); plt.close(fig)
     fig, ax = plt.subplots(figsize=(5, 3.4))
     ax.plot(ep, [h["test_dice"] for h in history], "o-", label="test")
@@ -34,6 +35,6 @@ def plot_curves(history: list[dict], out_dir: str | os.PathLike, title: str) -> 
     for k in extra:
         ax.plot(ep, [h.get(k, float("nan")) for h in history], "^--", label=k[:-5])
     ax.set_xlabel("epoch"); ax.set_ylabel("dice"); ax.set_title(f"{title}: dice")
-    ax.grid(alpha=0.3); ax.legend()
+    ax.grid(alpha=0.3); legend_below(ax)
     _save(fig, paths[1]); plt.close(fig)
     return paths
