@@ -103,3 +103,29 @@ def test_bad_config_names_the_key():
         A3CConfig(start_method="threads")
     with pytest.raises(ValueError, match="gamma"):
         A3CConfig(gamma=1.5)
+
+
+def test_progress_bar_and_tensorboard_scalars_show_each_episode_without_changing_training(tmp_path, capfd):
+    pytest.importorskip("tensorboard")
+    from afrlift.control.a3c import RECENT_EPISODES
+    from afrlift.scalar_log import read_scalars
+    base = dict(episodes_per_process=25, seed=5, **dict(FAST, processes=1))
+    plain = A3CTrainer(A3CConfig(**base), factory(), tmp_path / "plain")
+    plain.train(resume=False)
+    capfd.readouterr()
+    shown = A3CTrainer(A3CConfig(**base, tensorboard=True), factory(), tmp_path / "shown", progress=True)
+    shown.train(resume=False)
+    err = capfd.readouterr().err
+    assert "a3c" in err and "25/25" in err and "success=" in err and "ret=" in err
+    for pa, pb in zip(plain.model.parameters(), shown.model.parameters()):
+        assert torch.equal(pa, pb)                 # showing progress changes nothing learnt
+    eps = read_csv(tmp_path / "shown" / "episodes.csv")
+    success = [r["success"] == "True" for r in eps]
+    scalars = read_scalars(tmp_path / "shown" / "tensorboard")
+    recent = scalars["a3c/success_rate_recent"]
+    assert [s for s, _ in recent] == list(range(1, 26))
+    for k, (_, value) in enumerate(recent):        # the mean over the last RECENT_EPISODES episodes
+        window = success[max(0, k + 1 - RECENT_EPISODES):k + 1]
+        assert value == pytest.approx(sum(window) / len(window))
+    assert [v for _, v in scalars["a3c/episode_return"]] == pytest.approx([float(r["return"]) for r in eps])
+    assert {"losses/policy", "losses/value", "losses/total", "a3c/return_recent"} <= set(scalars)

@@ -3,6 +3,7 @@ caching by content (a rerun simulates and trains nothing; a reward change retrai
 agent), the Appendix A sweep, and the report opened in headless Chromium."""
 from __future__ import annotations
 
+import csv
 import html.parser
 import json
 import os
@@ -38,6 +39,23 @@ def test_wood_run_writes_config_logs_models_csvs_figures_and_report(tiny_run):
         assert words in text, words
 
 
+def test_dqn_baseline_sits_beside_the_agent_in_the_comparison_and_the_report(tiny_run):
+    out, _, m = tiny_run
+    dqn = m["stages"]["dqn"]
+    assert dqn["summary"]["timesteps"] == 600 and not dqn["cached"]
+    assert 1 <= dqn["summary"]["n_simulations"] <= 3                    # 1 context x 3 speeds
+    assert dqn["metrics"]["scenarios"] == m["metrics"]["scenarios"] == 1
+    traces = json.loads((out / "dqn" / "traces.json").read_text())
+    rows = list(csv.DictReader(open(out / "evaluation" / "comparison.csv")))
+    assert len(rows) == len(traces) == 1
+    assert float(rows[0]["dqn_final_speed"]) == traces[0]["speeds"][-1]
+    assert int(rows[0]["dqn_simulations"]) == len(set(traces[0]["speeds"]))
+    assert rows[0]["dqn_success"] == str(traces[0]["success"])
+    assert (out / "dqn" / "weights.pt").stat().st_size > 0
+    text = (out / "report.html").read_text()
+    assert "DQN reached it" in text and "DQN (Stable-Baselines3)" in text
+
+
 def test_rerun_with_everything_cached_simulates_and_trains_nothing(tiny_run, cache_dir, tmp_path):
     cfg = compose_cfg(["+experiment=wood", *TINY], cache_dir)
     run(cfg, out_dir=tmp_path, base_dir=ROOT)
@@ -45,6 +63,7 @@ def test_rerun_with_everything_cached_simulates_and_trains_nothing(tiny_run, cac
     st = m["stages"]
     assert st["fill"]["simulated"] == 0
     assert st["dataset"]["cached"] and st["segmenter"]["cached"] and st["a3c"]["cached"]
+    assert st["dqn"]["cached"] and st["dqn"]["metrics"] == tiny_run[2]["stages"]["dqn"]["metrics"]
     assert m["metrics"] == tiny_run[2]["metrics"]                      # same agent, same answer
 
 

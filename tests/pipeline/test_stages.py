@@ -18,6 +18,7 @@ from afrlift.pipeline.agent import AgentResult
 from afrlift.pipeline.cache import build_once, link_or_copy
 from afrlift.pipeline.configs import FILL_BACKENDS, DatasetConfig, FillConfig, SweepConfig
 from afrlift.pipeline.dataset import DatasetResult
+from afrlift.pipeline.dqn import DQNStageResult
 from afrlift.pipeline.evaluation import EvaluationResult
 from afrlift.pipeline.plan import request
 from afrlift.pipeline.segmenter import SegmenterResult
@@ -45,14 +46,22 @@ def test_each_stage_module_imports_only_the_stages_before_it():
 
 
 def test_stage_names_keep_the_config_spelling_and_end_with_the_report_then_the_monitor():
-    assert NAMES == ("fill", "dataset", "segmenter", "a3c", "evaluate", "sweep", "report", "monitor")
+    assert NAMES == ("fill", "dataset", "segmenter", "a3c", "dqn", "evaluate", "sweep", "report", "monitor")
 
 
 def test_a_stage_asked_for_alone_brings_what_it_reads_in_order(tmp_path):
     plan = plan_of(["+experiment=wood", *TINY, "stages=[evaluate]"], tmp_path)
-    assert [s.NAME for s in to_run(plan)] == ["dataset", "segmenter", "a3c", "evaluate"]
+    assert [s.NAME for s in to_run(plan)] == ["dataset", "segmenter", "a3c", "dqn", "evaluate"]
     truth = plan_of(["+experiment=wood", *TINY, "stages=[evaluate]", "vision.mask_source=truth"], tmp_path)
+    assert [s.NAME for s in to_run(truth)] == ["a3c", "dqn", "evaluate"]
+    # the DQN baseline off: the evaluation needs only the agent (and its masks' segmenter)
+    off = ["evaluation.dqn_steps=0"]
+    plan = plan_of(["+experiment=wood", *TINY, "stages=[evaluate]", *off], tmp_path)
+    assert [s.NAME for s in to_run(plan)] == ["dataset", "segmenter", "a3c", "evaluate"]
+    truth = plan_of(["+experiment=wood", *TINY, "stages=[evaluate]", "vision.mask_source=truth", *off], tmp_path)
     assert [s.NAME for s in to_run(truth)] == ["a3c", "evaluate"]
+    listed = plan_of(["+experiment=wood", *TINY, "stages=[dqn]", "vision.mask_source=truth", *off], tmp_path)
+    assert to_run(listed) == []
     sweep = plan_of(["+experiment=sweep", *TINY], tmp_path)
     assert [s.NAME for s in to_run(sweep)] == ["fill", "sweep"]
 
@@ -67,6 +76,9 @@ RESULTS = [
                     amp={"enabled": False}, train_config={"lr": 0.001}, dataset_root="/r"),
     AgentResult(key="a", dir="/a", cached=False, summary={"episodes": 6}, masks_key="m",
                 masks_precomputed=3, train_success_last20pct=0.5, wall_s=4.0),
+    DQNStageResult(key="q", dir="/q", cached=False, summary={"timesteps": 600, "n_simulations": 3},
+                   rows=[{"scenario": "train_00", "final_speed": 1.0}], metrics={"success_rate": 1.0},
+                   traces=[], wall_s=2.0),
     EvaluationResult(rows=[{"scenario": "train_00"}], table4=[], metrics={"success_rate": 1.0},
                      agreement=None, distinct_states=3, wall_s=0.5, traces=[], sweeps=[], searches=[]),
     SweepResult(rows=[{"speed": 1.0}], material="wood", psd=(0.5, 0.5, 0.0), mask_source="truth",
@@ -140,3 +152,15 @@ def test_a_rejected_value_names_owner_key_value_and_range():
     with pytest.raises(InvalidValue, match=r"'FillConfig.backend' = 'slurm'.*local"):
         FillConfig(backend="slurm")
     assert np.isnan(fill.FillResult(1, 1, 0, 0.0, float("nan")).record_wall_s_mean)
+
+
+def test_the_dqn_baseline_without_stable_baselines3_stops_at_start_up_naming_the_extra(tmp_path, monkeypatch):
+    import importlib.util
+
+    from orchestrator.build import ConfigError
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "stable_baselines3" else real(name, *a))
+    with pytest.raises(ConfigError, match=r"evaluation.dqn_steps' = 600 .*pip install 'afrlift\[sb3\]'"):
+        plan_of(["+experiment=wood", *TINY], tmp_path)
+    assert plan_of(["+experiment=wood", *TINY, "evaluation.dqn_steps=0"], tmp_path).evaluation.dqn_steps == 0

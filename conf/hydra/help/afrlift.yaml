@@ -30,8 +30,10 @@ template: |
 
   Main overrides:
     scale=laptop|full|full_smoke|test   counts and sizes (laptop: two CPU cores; full: the article's)
-    stages=[fill,dataset,...]    which stages run (fill, dataset, segmenter, a3c, evaluate,
+    stages=[fill,dataset,...]    which stages run (fill, dataset, segmenter, a3c, dqn, evaluate,
                                  sweep, report; stages=[fill] alone pre-fills the store)
+    evaluation.dqn_steps=N       steps of the DQN baseline beside A3C (0: off; afrlift[sb3])
+    rl.a3c.tensorboard=true      A3C's TensorBoard scalars (afrlift[tensorboard])
     fill.backend=local|ray       where the records are simulated (fill.ray_address=auto|HOST:PORT)
     vision=unet|transunet        segmentation network
     vision.mask_source=truth     reward from the compositor's ground-truth masks (no network)

@@ -84,11 +84,12 @@ def _factory(inputs: DQNInputs, config: DQNSettings):
 
 def _train(inputs: DQNInputs, config: DQNSettings, folder: pathlib.Path) -> None:
     from afrlift.control.baselines_sb3 import train_dqn
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     folder.mkdir(parents=True)
     result = train_dqn(_factory(inputs, config), config.dqn)
     result.save_weights(folder / "weights.pt")
-    write_json(folder / "summary.json", {**result.summary(), "train_wall_s": time.perf_counter() - t0})
+    write_json(folder / "summary.json", {**result.summary(), "train_wall_s": time.perf_counter() - t0,
+                                         "train_cpu_s": time.process_time() - c0})
 
 
 def _verify(folder: pathlib.Path) -> dict:
