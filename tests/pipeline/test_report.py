@@ -172,3 +172,12 @@ def test_a_section_added_for_a_stage_follows_its_other_sections(plan, results, t
     assert text.index("<h2>Evaluation</h2>") < text.index("<h2>Infeed</h2><p>2 rows</p>")
     monkeypatch.setattr(report, "SECTIONS", [*report.SECTIONS, ("not_run", extra)])
     assert _write(plan, results, tmp_path).count("<h2>Infeed</h2>") == 1
+
+
+def test_rows_of_another_kind_of_evaluation_are_left_to_their_own_section(plan, results, tmp_path):
+    ev = results["evaluate"]
+    other = {"scenario": "infeed_00", "material": "wood", "final_speed": 1.2, "final_infeed": 0.5}
+    results["evaluate"] = type(ev)(**{**ev.__dict__, "rows": [*ev.rows, other]})
+    assert [r["scenario"] for r in summary_rows(plan, results)] == ["table4_wood", "train_00"]
+    text = _write(plan, results, tmp_path)
+    assert "infeed_00" not in text and "<h2>Evaluation</h2>" in text

@@ -196,7 +196,7 @@ def _agents(plan: Plan, results: dict) -> str:
         rows.append({"agent": "A3C", "budget": f"{plan.a3c.processes} x {plan.a3c.episodes_per_process} episodes",
                      "episodes": s.get("episodes"), "steps": s.get("env_steps"),
                      "states": s.get("distinct_states"), "train_success": a3c.train_success_last20pct,
-                     **({"success": ev.metrics["success_rate"], "share": ev.metrics["mean_outlet_share"],
+                     **({"success": ev.metrics.get("success_rate"), "share": ev.metrics.get("mean_outlet_share"),
                          "eval_states": visited_states(ev.traces)} if ev is not None else {})})
     if dqn is not None:
         s = dqn.summary
@@ -261,19 +261,27 @@ BASELINE_COLS = (Col("scenario", "Scenario"),
                  Col("within_one_step_of_lowest_success", "A3C within one action of the lowest success"))
 
 
+def speed_rows(ev) -> list:
+    """The evaluation's rows of belt-speed scenarios (those with a sweep optimum); rows of
+    another kind of evaluation are left to that evaluation's own section."""
+    return [r for r in ev.rows if "sweep_optimum_speed" in r]
+
+
 def _evaluation(plan: Plan, ev, results: dict) -> str:
-    m = ev.metrics
-    rows = with_dqn(ev.rows, results.get("dqn"))
-    cols = [c for c in AGENT_ROW_COLS if not c.key.startswith("dqn_") or "dqn" in results]
-    parts = ["<h2>Evaluation</h2>", _table4(plan, ev),
-             table(cols, rows, "Agents per scenario (greedy episodes)"),
-             table(BASELINE_COLS, rows, "Baselines per scenario (brute-force sweep, golden-section search)"),
-             f"<p class='note'>A3C success {percent(m['success_rate'])} %, end speed within one "
-             f"action (the largest speed change) of the sweep optimum in {percent(m['within_one_step'])} %, "
-             f"within the smallest change in {percent(m.get('within_smallest_step', float('nan')))} %, "
-             f"mean outlet share {percent(m['mean_outlet_share'])} % over {m['scenarios']} scenarios; "
-             f"the sweep finds a successful speed in {percent(m['sweep_success_rate'])} % of them, the "
-             f"search in {percent(m['search_success_rate'])} %.</p>"]
+    m, nan = ev.metrics, float("nan")
+    rows = with_dqn(speed_rows(ev), results.get("dqn"))
+    parts = ["<h2>Evaluation</h2>", _table4(plan, ev)]
+    if rows:
+        cols = [c for c in AGENT_ROW_COLS if not c.key.startswith("dqn_") or "dqn" in results]
+        parts += [table(cols, rows, "Agents per scenario (greedy episodes)"),
+                  table(BASELINE_COLS, rows, "Baselines per scenario (brute-force sweep, golden-section search)"),
+                  f"<p class='note'>A3C success {percent(m.get('success_rate', nan))} %, end speed within "
+                  f"one action (the largest speed change) of the sweep optimum in "
+                  f"{percent(m.get('within_one_step', nan))} %, within the smallest change in "
+                  f"{percent(m.get('within_smallest_step', nan))} %, mean outlet share "
+                  f"{percent(m.get('mean_outlet_share', nan))} % over {len(rows)} scenarios; the sweep "
+                  f"finds a successful speed in {percent(m.get('sweep_success_rate', nan))} % of them, "
+                  f"the search in {percent(m.get('search_success_rate', nan))} %.</p>"]
     ag = ev.agreement
     if ag:
         parts.append(grid(["Records", "Mean |dR| [-]", "Max |dR| [-]", "Mean |d share| [-]",

@@ -48,6 +48,8 @@ def summary_rows(plan: Plan, results: dict) -> list[dict]:
     dqn = {r["scenario"]: r for r in results["dqn"].rows} if "dqn" in results else {}
     rows = []
     for r in ev.rows:
+        if "sweep_optimum_speed" not in r:      # not a belt-speed scenario: its own section's
+            continue
         row = {"scenario": r["scenario"], "material": r["material"], "psd": r["psd"],
                "speed": r["sweep_optimum_speed"], "share": r["sweep_optimum_share"],
                "a3c_end": r["final_speed"], "a3c_success": bool(r["agent_success"]), "a3c_share": r["agent_outlet_share"],
