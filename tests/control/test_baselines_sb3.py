@@ -41,3 +41,15 @@ def test_bad_dqn_config_names_the_key():
         DQNConfig(total_timesteps=0)
     with pytest.raises(ValueError, match="DQNConfig.gamma = 1.5"):
         DQNConfig(gamma=1.5)
+
+
+def test_dqn_writes_tensorboard_scalars_where_a_directory_is_given(tmp_path):
+    pytest.importorskip("tensorboard")
+    from afrlift.scalar_log import read_scalars
+    fac = EnvFactory(TableMeasure(), DiscMasks(), contexts(), EnvConfig())
+    result = train_dqn(fac, DQNConfig(total_timesteps=300, learning_starts=50, seed=1),
+                       tensorboard_dir=tmp_path / "tb")
+    scalars = read_scalars(tmp_path / "tb" / "dqn_1")
+    eps = scalars["rollout/exploration_rate"]
+    assert eps and all(0.05 <= v <= 1.0 for _, v in eps) and eps[-1][0] <= result.timesteps
+    assert "train/loss" in scalars

@@ -76,7 +76,7 @@ class A3CTrainer:
     def checkpoint_path(self) -> pathlib.Path:
         return self.run_dir / "checkpoint.pt"
 
-    def _progress(self, done, global_steps, global_episodes, states, deaths, run_name,
+    def _checkpoint_state(self, done, global_steps, global_episodes, states, deaths, run_name,
                   log_bytes) -> dict:
         return {"episodes_done": [int(v) for v in done], "global_steps": int(global_steps),
                 "global_episodes": int(global_episodes), "states": sorted(states),
@@ -140,8 +140,8 @@ class A3CTrainer:
     def _checkpoint(self, counter, global_steps, global_episodes, states, deaths, run_name,
                     log_bytes) -> None:
         save_checkpoint(self.checkpoint_path, self.model, self.optimizer,
-                        self._progress(counter.tolist(), global_steps, global_episodes, states,
-                                       deaths, run_name, log_bytes))
+                        self._checkpoint_state(counter.tolist(), global_steps, global_episodes,
+                                               states, deaths, run_name, log_bytes))
 
 
 RECENT_EPISODES = 20

@@ -128,9 +128,9 @@ class DQNResult:
             torch.save(self.policy.model.policy.state_dict(), tmp)
 
 
-def _build(env, config: DQNConfig):
+def _build(env, config: DQNConfig, tensorboard_log: str | None = None):
     sb3 = _sb3()
-    return sb3.DQN("MlpPolicy", env, learning_rate=config.learning_rate, gamma=config.gamma,
+    return sb3.DQN("MlpPolicy", env, tensorboard_log=tensorboard_log, learning_rate=config.learning_rate, gamma=config.gamma,
                    buffer_size=config.buffer_size, learning_starts=config.learning_starts,
                    batch_size=config.batch_size, train_freq=config.train_freq,
                    target_update_interval=config.target_update_interval,
@@ -155,16 +155,30 @@ class _EpisodeEnds(gym.Wrapper):
         return obs, reward, terminated, truncated, info
 
 
-def train_dqn(env_factory: Callable[[], object], config: DQNConfig = DQNConfig()) -> DQNResult:
+def _tensorboard_dir(path) -> str | None:
+    if path is None:
+        return None
+    try:
+        import tensorboard  # noqa: F401  (SB3 writes through torch.utils.tensorboard)
+    except ImportError as err:
+        raise ImportError(f"train_dqn(tensorboard_dir={os.fspath(path)!r}) needs the 'tensorboard' "
+                          "package: pip install 'afrlift[tensorboard]' (or pass tensorboard_dir=None)") from err
+    return os.fspath(path)
+
+
+def train_dqn(env_factory: Callable[[], object], config: DQNConfig = DQNConfig(),
+              tensorboard_dir: str | os.PathLike | None = None) -> DQNResult:
     """Train SB3's DQN on one environment from ``env_factory()`` (a BucketElevatorEnv, possibly
-    wrapped) for ``config.total_timesteps`` steps."""
+    wrapped) for ``config.total_timesteps`` steps. ``tensorboard_dir``: SB3's own TensorBoard
+    scalars (``rollout/ep_rew_mean``, ``rollout/exploration_rate``, ``train/loss``, ...) under
+    ``tensorboard_dir/dqn_1`` (needs the 'tensorboard' package)."""
     if not isinstance(config, DQNConfig):
         raise ValueError(f"config must be a DQNConfig, got {config!r}")
     _sb3()
     env = _EpisodeEnds(env_factory())
     base = env.unwrapped
-    model = _build(env, config)
-    model.learn(total_timesteps=config.total_timesteps)
+    model = _build(env, config, _tensorboard_dir(tensorboard_dir))
+    model.learn(total_timesteps=config.total_timesteps, tb_log_name="dqn")
     return DQNResult(policy=DQNPolicy(model), config=config,
                      n_simulations=len(base.evaluator.distinct),
                      timesteps=int(model.num_timesteps), episodes=env.episodes,

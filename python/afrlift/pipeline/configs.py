@@ -229,6 +229,10 @@ class EvaluationConfig:
     0: off). Needs the optional extra: pip install 'afrlift[sb3]'."""
     dqn_seed: int = 0
     """Seed of the DQN baseline (network, exploration, replay sampling, environment resets)."""
+    dqn_tensorboard: bool = False
+    """Also write Stable-Baselines3's TensorBoard scalars of the DQN's training (under the run's
+    ``dqn/tensorboard``; needs the 'tensorboard' extra). Written while it trains: a cached
+    baseline is not retrained for them."""
 
     def __post_init__(self) -> None:
         o = "EvaluationConfig"

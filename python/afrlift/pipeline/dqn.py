@@ -53,6 +53,8 @@ class DQNInputs:
 class DQNSettings:
     dqn: DQNConfig
     env: EnvConfig
+    tensorboard: bool = False
+    """SB3's TensorBoard scalars of the training into ``<dir>/tensorboard`` (not part of the key)."""
 
 
 @dataclass(frozen=True)
@@ -86,7 +88,8 @@ def _train(inputs: DQNInputs, config: DQNSettings, folder: pathlib.Path) -> None
     from afrlift.control.baselines_sb3 import train_dqn
     t0, c0 = time.perf_counter(), time.process_time()
     folder.mkdir(parents=True)
-    result = train_dqn(_factory(inputs, config), config.dqn)
+    result = train_dqn(_factory(inputs, config), config.dqn,
+                       tensorboard_dir=folder / "tensorboard" if config.tensorboard else None)
     result.save_weights(folder / "weights.pt")
     write_json(folder / "summary.json", {**result.summary(), "train_wall_s": time.perf_counter() - t0,
                                          "train_cpu_s": time.process_time() - c0})
@@ -160,4 +163,4 @@ def inputs_for(plan: Plan, done: dict) -> tuple[DQNInputs, DQNSettings]:
                     learning_rate=plan.a3c.lr, gamma=plan.a3c.gamma)
     return (DQNInputs(measure(plan), reward_masks(plan, done.get("segmenter")), plan.contexts,
                       plan.scenarios, plan.progress),
-            DQNSettings(dqn, plan.env))
+            DQNSettings(dqn, plan.env, ev.dqn_tensorboard))

@@ -57,6 +57,8 @@ def _dqn(res, plan: Plan, done: dict, out: pathlib.Path) -> list[str]:
     shutil.copyfile(d / "summary.json", dqn_out / "summary.json")
     link_or_copy(d / "weights.pt", dqn_out / "weights.pt")
     write_json(dqn_out / "traces.json", res.traces)
+    if (d / "tensorboard").is_dir():   # evaluation.dqn_tensorboard
+        shutil.copytree(d / "tensorboard", dqn_out / "tensorboard", dirs_exist_ok=True)
     if res.rows:
         plots.write_table(res.rows, dqn_out / "scenarios.csv", dqn_out / "scenarios.html",
                           caption="DQN baseline: greedy episode per scenario")
