@@ -5,6 +5,12 @@ is allowed.
 that knows where a config came from (the Hydra app knows ``vision.data``) can name the value by
 its own path; :func:`require` raises it when a condition fails. Configs call it from their
 ``__post_init__``, one line per checked field.
+
+A rejection reads ``'owner.key' = value is not allowed; allowed: ...``, or, raised with
+``sentence=True``, ``owner.key must be ..., got value`` (the form of the vision package's
+checks); both carry the same four parts and :meth:`InvalidValue.under` keeps the form.
+:func:`require_number`, :func:`require_choice` and :func:`require_pair` are ``require`` with the
+predicate and the description of what is allowed written once.
 """
 from __future__ import annotations
 
@@ -15,9 +21,11 @@ from typing import Any
 class InvalidValue(ValueError):
     """``owner.key = value`` is not allowed; ``allowed`` says what is."""
 
-    def __init__(self, owner: str, key: str, value: Any, allowed: str) -> None:
+    def __init__(self, owner: str, key: str, value: Any, allowed: str, *, sentence: bool = False) -> None:
         self.owner, self.key, self.value, self.allowed = owner, key, value, allowed
-        super().__init__(f"'{self.path}' = {value!r} is not allowed; allowed: {allowed}")
+        self.sentence = sentence
+        super().__init__(f"{self.path} must be {allowed}, got {value!r}" if sentence
+                         else f"'{self.path}' = {value!r} is not allowed; allowed: {allowed}")
 
     @property
     def path(self) -> str:
@@ -25,13 +33,13 @@ class InvalidValue(ValueError):
 
     def under(self, owner: str) -> "InvalidValue":
         """The same rejection named from ``owner`` (a config path such as ``vision.data``)."""
-        return InvalidValue(owner, self.key, self.value, self.allowed)
+        return InvalidValue(owner, self.key, self.value, self.allowed, sentence=self.sentence)
 
 
-def require(ok: bool, owner: str, key: str, value: Any, allowed: str) -> None:
+def require(ok: bool, owner: str, key: str, value: Any, allowed: str, *, sentence: bool = False) -> None:
     """Raise :class:`InvalidValue` unless ``ok``."""
     if not ok:
-        raise InvalidValue(owner, key, value, allowed)
+        raise InvalidValue(owner, key, value, allowed, sentence=sentence)
 
 
 def is_int(value: Any, lo: int, hi: int) -> bool:
@@ -55,3 +63,51 @@ def is_path_name(value: Any) -> bool:
     import re
     return isinstance(value, str) and re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,127}", value) is not None \
         and ".." not in value
+
+
+def interval(lo: float | None, hi: float | None, *, lo_open: bool = False, hi_open: bool = False) -> str:
+    """``[lo, hi]`` as text, ``(`` / ``)`` at open ends, -inf / inf for a missing bound."""
+    lo_s = "-inf" if lo is None else repr(lo)
+    hi_s = "inf" if hi is None else repr(hi)
+    return f"{'(' if lo_open else '['}{lo_s}, {hi_s}{')' if hi_open else ']'}"
+
+
+def is_number(value: Any, lo: float | None = None, hi: float | None = None, *, lo_open: bool = False,
+              hi_open: bool = False, integer: bool = False) -> bool:
+    """``value`` is a real number, an integral one if ``integer`` (numpy scalars count; bools,
+    strings and NaN do not), in the range (None: unbounded on that side)."""
+    import numbers
+    kind = numbers.Integral if integer else numbers.Real
+    if isinstance(value, bool) or not isinstance(value, kind) or value != value:
+        return False
+    if lo is not None and (value < lo or (lo_open and value == lo)):
+        return False
+    return hi is None or not (value > hi or (hi_open and value == hi))
+
+
+def require_number(owner: str, key: str, value: Any, lo: float | None = None, hi: float | None = None, *,
+                   lo_open: bool = False, hi_open: bool = False, integer: bool = False) -> None:
+    """:func:`require` that ``value`` :func:`is_number` in the range (``key must be a number in
+    [lo, hi], got value``)."""
+    kind = "an integer" if integer else "a number"
+    require(is_number(value, lo, hi, lo_open=lo_open, hi_open=hi_open, integer=integer), owner, key,
+            value, f"{kind} in {interval(lo, hi, lo_open=lo_open, hi_open=hi_open)}", sentence=True)
+
+
+def require_choice(owner: str, key: str, value: Any, allowed) -> None:
+    """:func:`require` that ``value`` is one of ``allowed`` (``key must be one of (...), got value``)."""
+    allowed = tuple(allowed)
+    require(value in allowed, owner, key, value, f"one of {allowed!r}", sentence=True)
+
+
+def require_pair(owner: str, key: str, value: Any, lo: float | None = None, hi: float | None = None) -> None:
+    """:func:`require` that ``value`` is a pair (low, high) of numbers with lo <= low <= high <= hi."""
+    try:
+        low, high = value
+    except (TypeError, ValueError):
+        low = high = None
+    require(is_number(low) and is_number(high), owner, key, value, "a pair (low, high) of numbers",
+            sentence=True)
+    require(low <= high, owner, key, value, "a pair with low <= high", sentence=True)
+    require_number(owner, f"{key}[0]", low, lo, hi)
+    require_number(owner, f"{key}[1]", high, lo, hi)

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from afrlift.elevator.frames import WindowFrame, WindowGeometry
-from afrlift.vision._checks import check_choice, check_range
+from afrlift.validation import require_choice, require_number
 
 G = 9.81
 SCATTER = 0.06  # velocity scatter at release, as a fraction of the belt speed
@@ -59,11 +59,11 @@ class BallisticHead:
     lip_z: float = -0.12
 
     def __post_init__(self) -> None:
-        check_range("BallisticHead.pulley_radius", self.pulley_radius, 0.05, 2.0)
-        check_range("BallisticHead.bucket_projection", self.bucket_projection, 0.01, 1.0)
-        check_range("BallisticHead.pitch", self.pitch, 0.05, 5.0)
-        check_range("BallisticHead.fill_mass", self.fill_mass, 0.001, 100.0)
-        check_range("BallisticHead.max_particles_per_bucket", self.max_particles_per_bucket, 1, 100_000,
+        require_number("BallisticHead", "pulley_radius", self.pulley_radius, 0.05, 2.0)
+        require_number("BallisticHead", "bucket_projection", self.bucket_projection, 0.01, 1.0)
+        require_number("BallisticHead", "pitch", self.pitch, 0.05, 5.0)
+        require_number("BallisticHead", "fill_mass", self.fill_mass, 0.001, 100.0)
+        require_number("BallisticHead", "max_particles_per_bucket", self.max_particles_per_bucket, 1, 100_000,
                     integer=True)
 
     @property
@@ -136,10 +136,10 @@ def ballistic_frames(speed: float, material: str, psd: tuple[float, float, float
     ``speed`` [m/s] in 0.5..2.0 (the article's range, a little margin allowed), ``material`` in
     ``MATERIAL_DENSITY``, ``psd`` mass fractions over ``RADII`` (summing to 1). Returns
     (frame, window) pairs as the dataset builder takes them."""
-    check_range("speed", speed, 0.3, 3.0)
-    check_choice("material", material, tuple(MATERIAL_DENSITY))
-    check_range("n_frames", n_frames, 1, 10_000, integer=True)
-    check_range("n_buckets_in_flight", n_buckets_in_flight, 1, 20, integer=True)
+    require_number("", "speed", speed, 0.3, 3.0)
+    require_choice("", "material", material, tuple(MATERIAL_DENSITY))
+    require_number("", "n_frames", n_frames, 1, 10_000, integer=True)
+    require_number("", "n_buckets_in_flight", n_buckets_in_flight, 1, 20, integer=True)
     psd = tuple(float(v) for v in psd)
     if len(psd) != 3 or min(psd) < 0 or abs(sum(psd) - 1) > 1e-6:
         raise ValueError(f"psd must be 3 non-negative mass fractions summing to 1, got {psd!r}")
@@ -175,8 +175,8 @@ def random_ballistic_frames(n_frames: int, seed: int, *, frames_per_run: int = 6
                             head: BallisticHead = BallisticHead()) -> list[tuple[WindowFrame, WindowGeometry]]:
     """Frames over many runs: speeds uniform in ``speed_range``, materials alternating, PSDs
     from a Dirichlet(1, 1, 1), ``frames_per_run`` phases per run. Deterministic in ``seed``."""
-    check_range("n_frames", n_frames, 1, 1_000_000, integer=True)
-    check_range("frames_per_run", frames_per_run, 1, 1000, integer=True)
+    require_number("", "n_frames", n_frames, 1, 1_000_000, integer=True)
+    require_number("", "frames_per_run", frames_per_run, 1, 1000, integer=True)
     rng = np.random.default_rng([seed, 7])
     out: list[tuple[WindowFrame, WindowGeometry]] = []
     run = 0

@@ -18,7 +18,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from afrlift.vision._checks import check_choice
+from afrlift.validation import require_choice
 from afrlift.vision.frame_style import BACKGROUND_FAMILIES
 
 
@@ -80,7 +80,7 @@ def _octaves(rng: np.random.Generator, h: int, w: int) -> np.ndarray:
 
 def casing_background(family: str, seed: int, height: int, width: int) -> np.ndarray:
     """A background of ``family`` (see the module docstring), deterministic in ``seed``."""
-    check_choice("family", family, BACKGROUND_FAMILIES)
+    require_choice("", "family", family, BACKGROUND_FAMILIES)
     rng = np.random.default_rng(seed)
     h, w = height, width
     big = _noise(rng, h, w, 3)

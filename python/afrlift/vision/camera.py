@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from afrlift.elevator.frames import WindowGeometry
+from afrlift.validation import is_number, require
 
 
 @dataclass(frozen=True)
@@ -23,8 +24,8 @@ class WindowCamera:
     def __post_init__(self) -> None:
         for name in ("width", "height"):
             v = getattr(self, name)
-            if not isinstance(v, (int, np.integer)) or v < 8:
-                raise ValueError(f"WindowCamera.{name} must be an integer >= 8 pixels, got {v!r}")
+            require(is_number(v, 8, None, integer=True), "WindowCamera", name, v, "an integer >= 8 pixels",
+                    sentence=True)
         if self.geometry.width <= 0 or self.geometry.height <= 0:
             raise ValueError(f"window must have positive size, got {self.geometry.width} x "
                              f"{self.geometry.height} m")

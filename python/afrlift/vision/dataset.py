@@ -27,7 +27,7 @@ import numpy as np
 
 from afrlift._atomic import write_text_atomic
 from afrlift.elevator.frames import WindowFrame, WindowGeometry
-from afrlift.vision._checks import check_choice, check_range
+from afrlift.validation import require_choice, require_number
 from afrlift.vision._files import read_png, read_versioned_json, sha256_file, write_png
 from afrlift.vision.camera import WindowCamera
 from afrlift.vision.compositor import Compositor
@@ -60,14 +60,14 @@ class Manifest:
 
     def items(self, split: str | None = None) -> list[dict]:
         if split is not None:
-            check_choice("split", split, SPLITS)
+            require_choice("", "split", split, SPLITS)
         return [it for it in self.data["items"] if split is None or it["split"] == split]
 
 
 def split_ids(n: int, test_fraction: float, seed: int) -> np.ndarray:
     """A deterministic split of n items: array of "train"/"test" labels, round(n * test_fraction)
     of them "test", chosen by a permutation seeded with ``seed``."""
-    check_range("test_fraction", test_fraction, 0.0, 1.0)
+    require_number("", "test_fraction", test_fraction, 0.0, 1.0)
     perm = np.random.default_rng([seed, 1]).permutation(n)
     n_test = int(round(n * test_fraction))
     labels = np.full(n, "train", dtype=object)
@@ -82,10 +82,10 @@ def build_dataset(frames: Iterable[tuple[WindowFrame, WindowGeometry]], out_dir:
     """Render every frame (Algorithm 2) and write the dataset to ``out_dir`` (which must not hold
     a manifest yet). ``width`` × ``height``: image size in pixels. Returns the manifest."""
     out = pathlib.Path(out_dir)
-    check_range("width", width, 8, 8192, integer=True)
-    check_range("height", height, 8, 8192, integer=True)
-    check_range("seed", seed, 0, None, integer=True)
-    check_range("test_fraction", test_fraction, 0.0, 1.0)
+    require_number("", "width", width, 8, 8192, integer=True)
+    require_number("", "height", height, 8, 8192, integer=True)
+    require_number("", "seed", seed, 0, None, integer=True)
+    require_number("", "test_fraction", test_fraction, 0.0, 1.0)
     if (out / "manifest.json").exists():
         raise FileExistsError(f"dataset {str(out)!r} exists already (manifest.json present)")
     frames = list(frames)
@@ -179,7 +179,7 @@ class SegmentationDataset(_TorchDataset):
 
     def __init__(self, root: str | os.PathLike | Manifest, split: str, *, median_ksize: int = 3,
                  verify: bool = True) -> None:
-        check_choice("split", split, SPLITS)
+        require_choice("", "split", split, SPLITS)
         self.manifest = root if isinstance(root, Manifest) else load_manifest(root, verify=verify)
         self.split = split
         self.median_ksize = median_ksize

@@ -10,6 +10,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from afrlift.validation import is_number, require
+
 DISTRACTOR_KINDS = ("seam", "dust_streak", "bolts", "bucket_edge")
 
 
@@ -89,8 +91,7 @@ _DRAW = {"seam": _seam, "dust_streak": _dust_streak, "bolts": _bolts, "bucket_ed
 def draw_distractors(img: np.ndarray, n: int, rng: np.random.Generator) -> np.ndarray:
     """Draw ``n`` distractors of random kinds on ``img`` (float32 RGB (H, W, 3), in place);
     returns ``img``."""
-    if n < 0:
-        raise ValueError(f"n must be >= 0 distractors, got {n!r}")
+    require(is_number(n, 0, None, integer=True), "", "n", n, ">= 0 distractors", sentence=True)
     for kind in rng.choice(DISTRACTOR_KINDS, size=n):
         _DRAW[str(kind)](img, rng)
     return img

@@ -23,7 +23,7 @@ from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
-from afrlift.vision._checks import check_choice, check_interval
+from afrlift.validation import require, require_choice, require_pair
 
 BACKGROUND_FAMILIES = ("steel", "dark_steel", "stained", "concrete", "dusty", "noise", "painted", "rusty")
 """Casing looks (:mod:`afrlift.vision.backgrounds`); training uses the first six, the shifted
@@ -110,12 +110,12 @@ class StyleRanges:
     distractors: tuple[int, int] = (0, 0)
 
     def __post_init__(self) -> None:
-        if not self.backgrounds:
-            raise ValueError("StyleRanges.backgrounds must name at least one family")
+        require(len(self.backgrounds) > 0, "StyleRanges", "backgrounds", self.backgrounds,
+                "at least one background family", sentence=True)
         for b in self.backgrounds:
-            check_choice("StyleRanges.backgrounds[...]", b, BACKGROUND_FAMILIES)
+            require_choice("StyleRanges", "backgrounds[...]", b, BACKGROUND_FAMILIES)
         for name, lo, hi in _AXES:
-            check_interval(f"StyleRanges.{name}", getattr(self, name), lo, hi)
+            require_pair("StyleRanges", name, getattr(self, name), lo, hi)
 
     @classmethod
     def training(cls) -> "StyleRanges":

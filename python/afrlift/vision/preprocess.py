@@ -6,7 +6,7 @@ import cv2
 import numpy as np
 import torch
 
-from afrlift.vision._checks import check_choice
+from afrlift.validation import require_choice
 from afrlift.vision.choices import MEDIAN_KSIZES
 
 
@@ -24,7 +24,7 @@ def preprocess(images: np.ndarray, median_ksize: int = 3) -> np.ndarray:
 def median_filtered(images: np.ndarray, median_ksize: int) -> np.ndarray:
     """uint8 RGB (N, H, W, 3), checked, each image median-filtered (``median_ksize`` 0 or 1:
     returned as is)."""
-    check_choice("median_ksize", median_ksize, MEDIAN_KSIZES)
+    require_choice("", "median_ksize", median_ksize, MEDIAN_KSIZES)
     arr = np.asarray(images)
     if arr.ndim != 4 or arr.shape[-1] != 3 or arr.dtype != np.uint8:
         raise ValueError(f"images must be uint8 (H, W, 3) or (N, H, W, 3), got {arr.dtype} {arr.shape}")

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from afrlift.vision._checks import check_choice, check_range
+from afrlift.validation import require_choice, require_number
 
 MATERIALS = ("wood", "paper")
 _SS = 4  # supersampling of outlines, for anti-aliased edges
@@ -191,16 +191,16 @@ def _finish(rng: np.random.Generator, colour: np.ndarray, alpha: np.ndarray, mat
 
 def procedural_photo(material: str, rng: np.random.Generator, size: int = 192) -> Photo:
     """A photo of one ``material`` ("wood" or "paper") particle."""
-    check_choice("material", material, MATERIALS)
-    check_range("size", size, 48, 2048, integer=True)
+    require_choice("", "material", material, MATERIALS)
+    require_number("", "size", size, 48, 2048, integer=True)
     return wood_chip_photo(rng, size) if material == "wood" else paper_scrap_photo(rng, size)
 
 
 def procedural_photos(material: str, n: int, seed: int, size: int = 192) -> list[Photo]:
     """``n`` photos of ``material``; photo k depends only on (material, seed, k), so a bank of
     300 starts with the same photos as a bank of 30."""
-    check_choice("material", material, MATERIALS)
-    check_range("n", n, 1, 100_000, integer=True)
-    check_range("seed", seed, 0, None, integer=True)
+    require_choice("", "material", material, MATERIALS)
+    require_number("", "n", n, 1, 100_000, integer=True)
+    require_number("", "seed", seed, 0, None, integer=True)
     salt = MATERIALS.index(material)
     return [procedural_photo(material, np.random.default_rng([seed, salt, k]), size) for k in range(n)]

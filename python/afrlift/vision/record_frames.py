@@ -20,6 +20,7 @@ import numpy as np
 from afrlift._cache_files import read_or_missing
 from afrlift.elevator import RunRecord
 from afrlift.hashing import content_key, sha256_file
+from afrlift.validation import require
 from afrlift.vision.frame_style import STYLE_VERSION
 from afrlift.vision.mask_files import read_masks, write_masks
 
@@ -103,8 +104,7 @@ class RecordMasks:
     _segmenter: object = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        if self.source not in ("segmenter", "truth"):
-            raise ValueError(f"RecordMasks.source = {self.source!r}; allowed: 'segmenter', 'truth'")
+        require(self.source in ("segmenter", "truth"), "RecordMasks", "source", self.source, "'segmenter', 'truth'")
         if self.source == "segmenter" and not self.checkpoint:
             raise ValueError("RecordMasks.source = 'segmenter' needs a checkpoint path")
         if self.source == "segmenter" and not self.checkpoint_sha256:

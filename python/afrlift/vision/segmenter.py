@@ -15,7 +15,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from afrlift.vision._checks import check_choice, check_range
+from afrlift.validation import require_choice, require_number
 from afrlift.vision.checkpoint import load_checkpoint, model_from_checkpoint
 from afrlift.vision.models.fuse import fold_batchnorm
 from afrlift.vision.preprocess import network_input, to_network_layout
@@ -37,11 +37,11 @@ class Segmenter:
     def __init__(self, model: torch.nn.Module, *, median_ksize: int = 3, threshold: float = 0.5,
                  batch_size: int = 16, device: str | torch.device = "cpu", num_threads: int | None = None,
                  fuse: bool = True, amp: str = "off") -> None:
-        check_range("threshold", threshold, 0.0, 1.0, lo_open=True, hi_open=True)
-        check_choice("amp", amp, AMP_MODES)
-        check_range("batch_size", batch_size, 1, 4096, integer=True)
+        require_number("", "threshold", threshold, 0.0, 1.0, lo_open=True, hi_open=True)
+        require_choice("", "amp", amp, AMP_MODES)
+        require_number("", "batch_size", batch_size, 1, 4096, integer=True)
         if num_threads is not None:
-            check_range("num_threads", num_threads, 1, 1024, integer=True)
+            require_number("", "num_threads", num_threads, 1, 1024, integer=True)
             torch.set_num_threads(num_threads)
         self.device = torch.device(device)
         self.model = model.to(self.device).eval()

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 
 from afrlift._cache_files import read_or_missing
-from afrlift.vision._checks import check_range
+from afrlift.validation import require_number
 from afrlift.vision._files import read_png, read_versioned_json, sha256_file, write_png
 from afrlift.vision.procedural_photos import MATERIALS, procedural_photos
 from afrlift.vision.sprites import SeparationParams, Sprite, separate_background
@@ -110,8 +110,8 @@ def procedural_sprite_bank(n_per_material: int = 300, seed: int = 0, *,
 
     With ``cache_dir`` the bank is stored under a folder named by a hash of everything that
     determines it and reused from there on the next call (PNG files, verified on load)."""
-    check_range("n_per_material", n_per_material, 1, 100_000, integer=True)
-    check_range("seed", seed, 0, None, integer=True)
+    require_number("", "n_per_material", n_per_material, 1, 100_000, integer=True)
+    require_number("", "seed", seed, 0, None, integer=True)
     source = {"kind": "procedural", "generator_version": PROCEDURAL_GENERATOR_VERSION,
               "n_per_material": int(n_per_material), "seed": int(seed),
               "materials": list(materials), "photo_size": int(photo_size), "params": params.to_dict()}

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from afrlift.vision._checks import check_range
+from afrlift.validation import require, require_number
 
 PHOTO_SUFFIXES = (".png", ".jpg", ".jpeg")
 
@@ -60,24 +60,22 @@ class SeparationParams:
     def __post_init__(self) -> None:
         for name, hi in (("background_hsv_low", (179, 255, 255)), ("background_hsv_high", (179, 255, 255))):
             v = getattr(self, name)
-            if len(v) != 3:
-                raise ValueError(f"SeparationParams.{name} must be 3 values (H, S, V), got {v!r}")
+            require(len(v) == 3, "SeparationParams", name, v, "3 values (H, S, V)", sentence=True)
             for k, (c, h) in enumerate(zip(v, hi)):
-                check_range(f"SeparationParams.{name}[{k}]", c, 0, h, integer=True)
+                require_number("SeparationParams", f"{name}[{k}]", c, 0, h, integer=True)
         for k in range(3):
             if self.background_hsv_low[k] > self.background_hsv_high[k]:
                 raise ValueError(f"SeparationParams.background_hsv_low[{k}]="
                                  f"{self.background_hsv_low[k]} exceeds background_hsv_high[{k}]="
                                  f"{self.background_hsv_high[k]}")
-        check_range("SeparationParams.blur_ksize", self.blur_ksize, 1, 31, integer=True)
-        if self.blur_ksize % 2 == 0:
-            raise ValueError(f"SeparationParams.blur_ksize must be odd, got {self.blur_ksize}")
-        check_range("SeparationParams.threshold", self.threshold, 0, 254, integer=True)
-        check_range("SeparationParams.morph_ksize", self.morph_ksize, 1, 31, integer=True)
-        check_range("SeparationParams.morph_iterations", self.morph_iterations, 0, 10, integer=True)
-        check_range("SeparationParams.edge_trim", self.edge_trim, 0.0, 20.0)
-        check_range("SeparationParams.feather", self.feather, 0.0, 20.0)
-        check_range("SeparationParams.pad", self.pad, 0, 64, integer=True)
+        require_number("SeparationParams", "blur_ksize", self.blur_ksize, 1, 31, integer=True)
+        require(self.blur_ksize % 2 == 1, "SeparationParams", "blur_ksize", self.blur_ksize, "odd", sentence=True)
+        require_number("SeparationParams", "threshold", self.threshold, 0, 254, integer=True)
+        require_number("SeparationParams", "morph_ksize", self.morph_ksize, 1, 31, integer=True)
+        require_number("SeparationParams", "morph_iterations", self.morph_iterations, 0, 10, integer=True)
+        require_number("SeparationParams", "edge_trim", self.edge_trim, 0.0, 20.0)
+        require_number("SeparationParams", "feather", self.feather, 0.0, 20.0)
+        require_number("SeparationParams", "pad", self.pad, 0, 64, integer=True)
 
     def to_dict(self) -> dict:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
@@ -189,7 +187,7 @@ def estimate_background_range(photo_rgb: np.ndarray, border: int = 8,
     it): the 1st..99th percentile of the border pixels widened by ``margin``. Returns (low, high)
     for :class:`SeparationParams`. Hue wrap-around (red backdrops) is not handled."""
     photo_rgb = np.asarray(photo_rgb)
-    check_range("border", border, 1, min(photo_rgb.shape[:2]) // 2, integer=True)
+    require_number("", "border", border, 1, min(photo_rgb.shape[:2]) // 2, integer=True)
     hsv = cv2.cvtColor(photo_rgb, cv2.COLOR_RGB2HSV)
     ring = np.concatenate([hsv[:border].reshape(-1, 3), hsv[-border:].reshape(-1, 3),
                            hsv[:, :border].reshape(-1, 3), hsv[:, -border:].reshape(-1, 3)])

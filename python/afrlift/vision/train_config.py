@@ -14,7 +14,7 @@ from __future__ import annotations
 import inspect
 from dataclasses import asdict, dataclass, field, replace
 
-from afrlift.vision._checks import check_choice, check_range
+from afrlift.validation import require, require_choice, require_number
 from afrlift.vision.choices import MEDIAN_KSIZES, MODEL_NAMES
 
 LR_SCHEDULES = ("cosine", "step", "plateau", "constant", "cosine_steps", "cosine_time")
@@ -106,48 +106,48 @@ class TrainConfig:
     progress: bool = True
 
     def __post_init__(self) -> None:
-        check_choice("TrainConfig.model", self.model, MODEL_NAMES)
-        if not isinstance(self.model_kwargs, dict):
-            raise ValueError(f"TrainConfig.model_kwargs must be a dict, got {self.model_kwargs!r}")
+        require_choice("TrainConfig", "model", self.model, MODEL_NAMES)
+        require(isinstance(self.model_kwargs, dict), "TrainConfig", "model_kwargs", self.model_kwargs,
+                "a dict", sentence=True)
         from afrlift.vision.models import MODELS   # torch: only once a config is built
         allowed = set(inspect.signature(MODELS[self.model].__init__).parameters) - {"self"}
         for key in self.model_kwargs:
-            check_choice(f"TrainConfig.model_kwargs key for {self.model}", key, sorted(allowed))
-        check_range("TrainConfig.epochs", self.epochs, 1, 100_000, integer=True)
-        check_range("TrainConfig.steps", self.steps, 0, 100_000_000, integer=True)
-        check_range("TrainConfig.batch_size", self.batch_size, 1, 4096, integer=True)
-        check_range("TrainConfig.lr", self.lr, 0.0, 1.0, lo_open=True)
-        check_choice("TrainConfig.lr_schedule", self.lr_schedule, LR_SCHEDULES)
-        check_range("TrainConfig.lr_min", self.lr_min, 0.0, self.lr)
-        check_range("TrainConfig.lr_gamma", self.lr_gamma, 0.0, 1.0, lo_open=True)
-        check_range("TrainConfig.lr_step", self.lr_step, 1, 100_000, integer=True)
-        check_range("TrainConfig.weight_decay", self.weight_decay, 0.0, 1.0)
-        check_range("TrainConfig.grad_clip", self.grad_clip, 0.0, None)
-        check_range("TrainConfig.dice_weight", self.dice_weight, 0.0, 10.0)
-        check_range("TrainConfig.patience", self.patience, 1, 100_000, integer=True)
-        check_range("TrainConfig.min_delta", self.min_delta, 0.0, 1.0)
-        check_choice("TrainConfig.median_ksize", self.median_ksize, MEDIAN_KSIZES)
-        check_choice("TrainConfig.augment_flips", self.augment_flips, (True, False))
+            require_choice("TrainConfig", f"model_kwargs key for {self.model}", key, sorted(allowed))
+        require_number("TrainConfig", "epochs", self.epochs, 1, 100_000, integer=True)
+        require_number("TrainConfig", "steps", self.steps, 0, 100_000_000, integer=True)
+        require_number("TrainConfig", "batch_size", self.batch_size, 1, 4096, integer=True)
+        require_number("TrainConfig", "lr", self.lr, 0.0, 1.0, lo_open=True)
+        require_choice("TrainConfig", "lr_schedule", self.lr_schedule, LR_SCHEDULES)
+        require_number("TrainConfig", "lr_min", self.lr_min, 0.0, self.lr)
+        require_number("TrainConfig", "lr_gamma", self.lr_gamma, 0.0, 1.0, lo_open=True)
+        require_number("TrainConfig", "lr_step", self.lr_step, 1, 100_000, integer=True)
+        require_number("TrainConfig", "weight_decay", self.weight_decay, 0.0, 1.0)
+        require_number("TrainConfig", "grad_clip", self.grad_clip, 0.0, None)
+        require_number("TrainConfig", "dice_weight", self.dice_weight, 0.0, 10.0)
+        require_number("TrainConfig", "patience", self.patience, 1, 100_000, integer=True)
+        require_number("TrainConfig", "min_delta", self.min_delta, 0.0, 1.0)
+        require_choice("TrainConfig", "median_ksize", self.median_ksize, MEDIAN_KSIZES)
+        require_choice("TrainConfig", "augment_flips", self.augment_flips, (True, False))
         if self.crop_size is not None:
             crop = self.crop_size
-            if (not isinstance(crop, (tuple, list)) or len(crop) != 2
-                    or not all(isinstance(c, int) and c >= 16 and c % 16 == 0 for c in crop)):
-                raise ValueError("TrainConfig.crop_size must be None or (height, width), each a "
-                                 f"multiple of 16 and >= 16, got {crop!r}")
+            require(isinstance(crop, (tuple, list)) and len(crop) == 2
+                    and all(isinstance(c, int) and c >= 16 and c % 16 == 0 for c in crop),
+                    "TrainConfig", "crop_size", crop,
+                    "None or (height, width), each a multiple of 16 and >= 16", sentence=True)
             if self.model != "unet":
                 raise ValueError(f"TrainConfig.crop_size needs model 'unet' (got {self.model!r}: "
                                  "its positional encoding fixes the input size); set it to None")
             object.__setattr__(self, "crop_size", tuple(crop))
-        check_range("TrainConfig.crops_per_image", self.crops_per_image, 1, 10_000, integer=True)
-        check_range("TrainConfig.crop_foreground", self.crop_foreground, 0.0, 1.0)
-        check_choice("TrainConfig.amp", self.amp, AMP_MODES)
-        check_choice("TrainConfig.device", self.device, DEVICES)
-        check_range("TrainConfig.num_threads", self.num_threads, 1, 1024, integer=True)
-        check_range("TrainConfig.seed", self.seed, 0, 2 ** 31 - 1, integer=True)
-        check_range("TrainConfig.time_limit_s", self.time_limit_s, 0.0, None)
-        check_choice("TrainConfig.time_clock", self.time_clock, TIME_CLOCKS)
-        check_range("TrainConfig.threshold", self.threshold, 0.0, 1.0, lo_open=True, hi_open=True)
-        check_choice("TrainConfig.progress", self.progress, (True, False))
+        require_number("TrainConfig", "crops_per_image", self.crops_per_image, 1, 10_000, integer=True)
+        require_number("TrainConfig", "crop_foreground", self.crop_foreground, 0.0, 1.0)
+        require_choice("TrainConfig", "amp", self.amp, AMP_MODES)
+        require_choice("TrainConfig", "device", self.device, DEVICES)
+        require_number("TrainConfig", "num_threads", self.num_threads, 1, 1024, integer=True)
+        require_number("TrainConfig", "seed", self.seed, 0, 2 ** 31 - 1, integer=True)
+        require_number("TrainConfig", "time_limit_s", self.time_limit_s, 0.0, None)
+        require_choice("TrainConfig", "time_clock", self.time_clock, TIME_CLOCKS)
+        require_number("TrainConfig", "threshold", self.threshold, 0.0, 1.0, lo_open=True, hi_open=True)
+        require_choice("TrainConfig", "progress", self.progress, (True, False))
         if self.lr_schedule == "cosine_steps" and not self.steps:
             raise ValueError("TrainConfig.lr_schedule 'cosine_steps' needs TrainConfig.steps > 0, "
                              f"got {self.steps!r}")

@@ -3,6 +3,7 @@
 Both map a float image batch (N, in_channels, H, W) in [0, 1] to mask logits (N, 1, H, W);
 ``build_model(name, **kwargs)`` builds either by name (as stored in checkpoints).
 """
+from afrlift.validation import require_choice
 from afrlift.vision.models.transunet import TransUNet
 from afrlift.vision.models.unet import UNet
 
@@ -11,8 +12,7 @@ MODELS = {"unet": UNet, "transunet": TransUNet}
 
 def build_model(name: str, **kwargs):
     """``UNet`` or ``TransUNet`` by name ("unet" / "transunet") with its keyword arguments."""
-    if name not in MODELS:
-        raise ValueError(f"model name must be one of {tuple(MODELS)!r}, got {name!r}")
+    require_choice("", "model name", name, tuple(MODELS))
     return MODELS[name](**kwargs)
 
 

@@ -26,7 +26,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from afrlift.vision._checks import check_range
+from afrlift.validation import require, require_number
 from afrlift.vision.models.unet import DoubleConv
 
 
@@ -72,21 +72,20 @@ class TransUNet(nn.Module):
                  patch_size: int = 2, decoder_width: int = 512, img_size: tuple[int, int] = (320, 496),
                  dropout: float = 0.1, out_channels: int = 1) -> None:
         super().__init__()
-        check_range("in_channels", in_channels, 1, 64, integer=True)
+        require_number("", "in_channels", in_channels, 1, 64, integer=True)
         widths = tuple(int(w) for w in widths)
-        if len(widths) != 3:
-            raise ValueError(f"widths must be 3 channel counts (one per CNN block), got {widths!r}")
+        require(len(widths) == 3, "", "widths", widths, "3 channel counts (one per CNN block)", sentence=True)
         for k, w in enumerate(widths):
-            check_range(f"widths[{k}]", w, 1, 4096, integer=True)
-        check_range("embed_dim", embed_dim, 1, 8192, integer=True)
-        check_range("num_layers", num_layers, 1, 64, integer=True)
-        check_range("num_heads", num_heads, 1, 256, integer=True)
+            require_number("", f"widths[{k}]", w, 1, 4096, integer=True)
+        require_number("", "embed_dim", embed_dim, 1, 8192, integer=True)
+        require_number("", "num_layers", num_layers, 1, 64, integer=True)
+        require_number("", "num_heads", num_heads, 1, 256, integer=True)
         if embed_dim % num_heads:
             raise ValueError(f"embed_dim ({embed_dim}) must be divisible by num_heads ({num_heads})")
-        check_range("mlp_dim", mlp_dim, 1, 65536, integer=True)
-        check_range("patch_size", patch_size, 1, 32, integer=True)
-        check_range("decoder_width", decoder_width, 8, 8192, integer=True)
-        check_range("dropout", dropout, 0.0, 0.9)
+        require_number("", "mlp_dim", mlp_dim, 1, 65536, integer=True)
+        require_number("", "patch_size", patch_size, 1, 32, integer=True)
+        require_number("", "decoder_width", decoder_width, 8, 8192, integer=True)
+        require_number("", "dropout", dropout, 0.0, 0.9)
         stride = 8 * patch_size
         img_size = tuple(int(v) for v in img_size)
         if len(img_size) != 2 or img_size[0] % stride or img_size[1] % stride or min(img_size) <= 0:

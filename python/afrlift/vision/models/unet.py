@@ -27,7 +27,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from afrlift.vision._checks import check_range
+from afrlift.validation import require, require_number
 from afrlift.vision.choices import unet_stride
 
 
@@ -50,17 +50,17 @@ class UNet(nn.Module):
     def __init__(self, in_channels: int = 3, width: int = 64, depth: int = 4, out_channels: int = 1,
                  widths: tuple[int, ...] | list[int] | None = None, patch_size: int = 1) -> None:
         super().__init__()
-        check_range("in_channels", in_channels, 1, 64, integer=True)
-        check_range("out_channels", out_channels, 1, 64, integer=True)
+        require_number("", "in_channels", in_channels, 1, 64, integer=True)
+        require_number("", "out_channels", out_channels, 1, 64, integer=True)
         if widths is not None:
-            if not isinstance(widths, (tuple, list)) or not 1 <= len(widths) <= 8:
-                raise ValueError(f"widths must be a list of 1 to 8 channel counts, got {widths!r}")
+            require(isinstance(widths, (tuple, list)) and 1 <= len(widths) <= 8, "", "widths", widths,
+                    "a list of 1 to 8 channel counts", sentence=True)
             for k, c in enumerate(widths):
-                check_range(f"widths[{k}]", c, 1, 1024, integer=True)
+                require_number("", f"widths[{k}]", c, 1, 1024, integer=True)
             width, depth = int(widths[0]), len(widths)
-        check_range("width", width, 1, 1024, integer=True)
-        check_range("depth", depth, 1, 8, integer=True)
-        check_range("patch_size", patch_size, 1, 8, integer=True)
+        require_number("", "width", width, 1, 1024, integer=True)
+        require_number("", "depth", depth, 1, 8, integer=True)
+        require_number("", "patch_size", patch_size, 1, 8, integer=True)
         self.config = {"in_channels": int(in_channels), "width": int(width), "depth": int(depth),
                        "out_channels": int(out_channels)}
         if widths is not None:
