@@ -9,7 +9,7 @@ import pytest
 import torch
 
 from afrlift.vision.checkpoint import CheckpointError, load_checkpoint
-from afrlift.vision.train import measure_cpu_bf16, random_crops, train
+from afrlift.vision.train import random_crops, train
 from afrlift.vision.train_config import TrainConfig
 
 
@@ -98,8 +98,20 @@ def test_time_limit_stops_before_an_epoch_that_would_overrun(tmp_path, data):
     assert res.stopped_because == "time_limit" and res.epochs_run == 1
 
 
+def _bench_cpu_bf16():
+    """tools/bench_cpu_bf16.py as a module (the probe is a tool, not part of the library)."""
+    import importlib.util
+    import pathlib
+    path = pathlib.Path(__file__).resolve().parents[2] / "tools" / "bench_cpu_bf16.py"
+    spec = importlib.util.spec_from_file_location("bench_cpu_bf16", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def test_cpu_bf16_measurement_reports_both_timings_without_touching_the_model(data):
     from afrlift.vision.models import UNet
+    measure_cpu_bf16 = _bench_cpu_bf16().measure_cpu_bf16
     torch.manual_seed(0)
     m = UNet(width=4, depth=2)
     before = {k: v.clone() for k, v in m.state_dict().items()}
@@ -255,3 +267,48 @@ def test_every_epoch_logs_its_losses_and_dice(tmp_path, data, caplog):
         train(cfg(epochs=2), *data, tmp_path)
     lines = [r.getMessage() for r in caplog.records if r.getMessage().startswith("epoch ")]
     assert len(lines) == 2 and all("losses/train" in s and "losses/test" in s and "test/dice" in s for s in lines)
+
+
+def test_tensorboard_scalars_per_epoch_equal_the_logged_losses(tmp_path, data, caplog):
+    pytest.importorskip("tensorboard")
+    import logging
+    import re
+    from afrlift.scalar_log import read_scalars
+    extra = {"shifted": Discs(4, seed=5)}
+    with caplog.at_level(logging.INFO, logger="afrlift.vision.train"):
+        res = train(cfg(epochs=2, tensorboard=True), *data, tmp_path, extra_sets=extra)
+    scalars = read_scalars(tmp_path / "tensorboard")
+    logged = [tuple(float(v) for v in re.search(r"losses/train (\S+) losses/test (\S+)", r.getMessage()).groups())
+              for r in caplog.records if r.getMessage().startswith("epoch ")]
+    assert [step for step, _ in scalars["losses/train"]] == [1, 2]
+    for tag, key, column in (("losses/train", "train_loss", 0), ("losses/test", "test_loss", 1)):
+        values = [v for _, v in scalars[tag]]
+        assert values == pytest.approx([row[key] for row in res.history], rel=1e-6)   # float32 in the file
+        assert [round(v, 4) for v in values] == pytest.approx([line[column] for line in logged], abs=1e-4)
+    assert [v for _, v in scalars["test/dice"]] == pytest.approx([row["test_dice"] for row in res.history], rel=1e-6)
+    assert [v for _, v in scalars["shifted/dice"]] == pytest.approx([row["shifted_dice"] for row in res.history],
+                                                                    rel=1e-6)
+    assert [v for _, v in scalars["charts/lr"]] == pytest.approx([row["lr"] for row in res.history], rel=1e-6)
+
+
+def test_without_tensorboard_no_event_files_are_written(tmp_path, data):
+    train(cfg(epochs=1), *data, tmp_path)
+    assert not (tmp_path / "tensorboard").exists()
+
+
+def test_cpu_amp_auto_follows_the_cpu_bf16_instructions_without_timing(tmp_path, data, monkeypatch):
+    import afrlift.vision.amp as amp
+    cpu = torch.device("cpu")
+    monkeypatch.setattr(amp, "cpu_bf16_instructions", lambda: ())
+    assert amp.choose_amp(cfg(amp="auto"), cpu, {}) == (
+        None, {"device": "cpu", "dtype": "float32", "reason": "no bf16 instructions on this CPU"})
+    monkeypatch.setattr(amp, "cpu_bf16_instructions", lambda: ("avx512_bf16",))
+    dtype, info = amp.choose_amp(cfg(amp="auto"), cpu, {})
+    assert dtype == torch.bfloat16 and info["reason"] == "CPU bf16 instructions: avx512_bf16"
+    # a resumed run keeps the decision its checkpoint recorded, whatever this CPU has
+    kept = {"device": "cpu", "dtype": "float32", "reason": "no bf16 instructions on this CPU"}
+    assert amp.choose_amp(cfg(amp="auto"), cpu, kept) == (None, kept)
+    assert amp.choose_amp(cfg(amp="on"), cpu, kept)[0] == torch.bfloat16
+    assert amp.choose_amp(cfg(amp="off"), cpu, {})[0] is None
+    res = train(cfg(epochs=1, amp="auto"), *data, tmp_path)
+    assert res.amp["dtype"] == "bfloat16" and json.loads((tmp_path / "config.json").read_text())["amp"] == res.amp

@@ -25,7 +25,7 @@ from afrlift.vision import TrainConfig
 NAME = "segmenter"
 log = logging.getLogger("afrlift.pipeline")
 
-RESUMABLE_TRAIN_KEYS = ("time_limit_s", "progress", "patience", "num_threads")
+RESUMABLE_TRAIN_KEYS = ("time_limit_s", "progress", "patience", "num_threads", "tensorboard")
 """TrainConfig fields that are not part of the segmenter's key."""
 
 

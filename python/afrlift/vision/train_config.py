@@ -74,6 +74,9 @@ class TrainConfig:
         both (``epoch_seconds``, ``epoch_cpu_seconds``, and their sums).
     threshold: probability above which a pixel is material (for metrics and the Segmenter).
     progress: tqdm progress bars.
+    tensorboard: also write each epoch's losses, test dice and iou, lr and extra sets' dice as
+        TensorBoard scalars in ``<out_dir>/tensorboard`` (needs the optional ``tensorboard``
+        package); the log gets them in any case.
     """
 
     model: str = "unet"
@@ -104,6 +107,7 @@ class TrainConfig:
     time_clock: str = "cpu"
     threshold: float = 0.5
     progress: bool = True
+    tensorboard: bool = False
 
     def __post_init__(self) -> None:
         require_choice("TrainConfig", "model", self.model, MODEL_NAMES)
@@ -148,6 +152,7 @@ class TrainConfig:
         require_choice("TrainConfig", "time_clock", self.time_clock, TIME_CLOCKS)
         require_number("TrainConfig", "threshold", self.threshold, 0.0, 1.0, lo_open=True, hi_open=True)
         require_choice("TrainConfig", "progress", self.progress, (True, False))
+        require_choice("TrainConfig", "tensorboard", self.tensorboard, (True, False))
         if self.lr_schedule == "cosine_steps" and not self.steps:
             raise ValueError("TrainConfig.lr_schedule 'cosine_steps' needs TrainConfig.steps > 0, "
                              f"got {self.steps!r}")
@@ -189,4 +194,4 @@ class TrainConfig:
 
 # keys that may change when a run is resumed (they do not change what an epoch computes)
 # (``epochs`` is not one: the cosine schedule is laid out over it)
-RESUMABLE_CHANGES = ("time_limit_s", "time_clock", "progress", "patience", "num_threads")
+RESUMABLE_CHANGES = ("time_limit_s", "time_clock", "progress", "patience", "num_threads", "tensorboard")
