@@ -1,7 +1,8 @@
 """Structured-config schemas of the Hydra app, registered in Hydra's ConfigStore.
 
 The library's frozen dataclasses (``SceneConfig``, ``MaterialConfig``, ``PSD``, ``Infeed``,
-``DemNumerics``, ``RewardConfig``, ``TrainConfig``, ``A3CConfig``, ``EnvConfig``) are the truth:
+``DemNumerics``, ``RewardConfig``, ``TrainConfig``, ``A3CConfig``, ``EnvConfig``,
+``MonitorConfig``) are the truth:
 their schemas here are *derived* from them (field names, types, defaults), so a field added to
 the library appears in the config without a second copy to keep in sync. OmegaConf checks
 names and types when the YAML is merged onto the schema (an unknown key or ``speed_grid=abc``
@@ -25,12 +26,12 @@ from omegaconf import OmegaConf
 from afrlift.control.a3c_config import A3CConfig
 from afrlift.control.env import EnvConfig
 from afrlift.elevator import PSD, DemNumerics, Infeed, MaterialConfig, SceneConfig
+from afrlift.monitor.config import MonitorConfig
 from afrlift.validation import PATH_NAME_RULE, is_path_name
 from afrlift.pipeline.configs import (ContextsConfig, DatasetConfig, EvaluationConfig, FillConfig,
                                       ModelSize, SweepConfig, VisionConfig)
 from afrlift.reward import RewardConfig
 from afrlift.vision import TrainConfig
-from orchestrator.monitor import MonitorSchema
 
 
 def _omega_type(t):
@@ -100,6 +101,11 @@ RewardSchema = derive_schema(RewardConfig, "RewardSchema")
 TrainSchema = derive_schema(TrainConfig, "TrainSchema")
 A3CSchema = derive_schema(A3CConfig, "A3CSchema")
 EnvSchema = derive_schema(EnvConfig, "EnvSchema", exclude=("reward",))
+MonitorSchema = derive_schema(MonitorConfig, "MonitorSchema", exclude=("geometry", "reward"), overrides={
+    # required in the library; empty here until +experiment=monitor or the command line sets them
+    "input": (str, field(default="")), "checkpoint": (str, field(default="")),
+    "window_corners": (List[Any], field(default_factory=list))})
+"""The monitor section: the scene gives the window's geometry and the reward group Eq. (1)'s constants."""
 
 
 DataSchema = derive_schema(DatasetConfig, "DataSchema", overrides={

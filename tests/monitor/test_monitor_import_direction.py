@@ -18,3 +18,15 @@ def test_monitor_imports_no_later_stage():
                 [node.module] if isinstance(node, ast.ImportFrom) and node.module else []
             for n in names:
                 assert not n.startswith(FORBIDDEN), f"{path.name} imports {n}"
+
+
+def test_monitor_config_imports_without_opencv_or_torch():
+    import subprocess
+    import sys
+    code = ("import sys; from afrlift.monitor import MonitorConfig; "
+            "print(sorted(m for m in ('cv2', 'torch') if m in sys.modules))")
+    root = pathlib.Path(afrlift.monitor.__file__).parents[2]
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                         env={"PYTHONPATH": str(root), "PATH": ""})
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]"

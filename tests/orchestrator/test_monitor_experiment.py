@@ -46,3 +46,14 @@ def test_monitor_experiment_without_an_input_names_the_missing_key(tmp_path):
     cfg = compose_cfg(["+experiment=monitor"], tmp_path / "cache")
     with pytest.raises(ValueError, match=r"monitor\.input must be a path or URL, got ''"):
         run(cfg, out_dir=tmp_path / "out", base_dir=tmp_path)
+
+
+def test_monitor_section_has_every_monitor_config_field_but_the_two_the_plan_gives():
+    import dataclasses
+    from afrlift.monitor import MonitorConfig
+    from orchestrator.schema import MonitorSchema
+    library = [f.name for f in dataclasses.fields(MonitorConfig)]
+    assert [f.name for f in dataclasses.fields(MonitorSchema)] == [n for n in library if n not in ("geometry", "reward")]
+    defaults = MonitorSchema()
+    assert (defaults.input, defaults.checkpoint, defaults.window_corners) == ("", "", [])
+    assert defaults.overlay_max_width == MonitorConfig.__dataclass_fields__["overlay_max_width"].default == 960

@@ -10,12 +10,22 @@ terms per frame, and a report page. It sits after ``vision`` and ``reward`` in t
     result = run_monitor(MonitorConfig(input="camera.mp4", checkpoint="best.pt",
                                        window_corners=((102, 40), (598, 52), (590, 930), (95, 921)),
                                        geometry=window_geometry(scene)), "out/")
+
+The names below are imported on first use (PEP 562): the config schema reads
+:class:`MonitorConfig` without paying for OpenCV and torch.
 """
-from afrlift.monitor.config import MonitorConfig
-from afrlift.monitor.frame_terms import FrameAgreement, frame_agreement, frame_terms
-from afrlift.monitor.homography import WindowHomography
-from afrlift.monitor.run import MonitorResult, run_monitor
-from afrlift.monitor.source import frame_source
+from __future__ import annotations
+
+from afrlift._lazy import lazy_package
+
+lazy_package(__name__, {
+    "MonitorConfig": "afrlift.monitor.config",
+    "FrameAgreement": "afrlift.monitor.frame_terms", "frame_agreement": "afrlift.monitor.frame_terms",
+    "frame_terms": "afrlift.monitor.frame_terms",
+    "WindowHomography": "afrlift.monitor.homography",
+    "MonitorResult": "afrlift.monitor.run", "run_monitor": "afrlift.monitor.run",
+    "frame_source": "afrlift.monitor.source",
+})
 
 __all__ = ["MonitorConfig", "MonitorResult", "run_monitor", "WindowHomography", "frame_source",
            "frame_terms", "frame_agreement", "FrameAgreement"]

@@ -26,10 +26,12 @@ class MonitorConfig:
     belt_speed: the belt speed [m/s] for Eq. (1)'s speed term. A camera gives no masses, so
         the mass check (the +2 branch) is never taken: R is the penalty or the shaped branch.
     reward: Eq. (1)'s constants.
-    max_frames: most frames to process (0: all); frame_step: use every n-th frame.
+    max_frames: most frames to process (0: all).
+    frame_step: use every n-th frame.
     fps: frame rate of the source (0: as the source reports, else 10); the CSV's time column
         and the overlay video use it.
-    batch_size, num_threads: the segmenter's batch and torch CPU threads.
+    batch_size: frames per segmenter call.
+    num_threads: the segmenter's torch CPU threads.
     write_masks: write each mask as PNG (masks/00000.png ...).
     codec: the overlay video's codec: "mp4v" (overlay.mp4) or "MJPG" (overlay.avi).
     overlay_max_width: the overlay video is scaled down to at most this width [px].

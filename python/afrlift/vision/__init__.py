@@ -13,9 +13,7 @@ config are read by the reward and the config schema, which should not pay for to
 """
 from __future__ import annotations
 
-import importlib
-import sys
-import types
+from afrlift._lazy import lazy_package
 
 _WHERE = {
     "models": "afrlift.vision.models",
@@ -38,30 +36,7 @@ _WHERE = {
 }
 
 
-def __getattr__(name: str):
-    if name not in _WHERE:
-        raise AttributeError(f"module 'afrlift.vision' has no attribute {name!r}")
-    module = importlib.import_module(_WHERE[name])
-    value = module if name == "models" else getattr(module, name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_WHERE))
-
-
-class _VisionPackage(types.ModuleType):
-    """``afrlift.vision.train`` is the function, as an eager ``from .train import train`` made
-    it: importing the submodule of the same name binds the function, not the module."""
-
-    def __setattr__(self, name: str, value) -> None:
-        if name == "train" and isinstance(value, types.ModuleType):
-            value = value.train
-        super().__setattr__(name, value)
-
-
-sys.modules[__name__].__class__ = _VisionPackage
+lazy_package(__name__, _WHERE, modules=("models",))
 
 
 __all__ = ["models", "UNet", "TransUNet", "Segmenter", "WindowCamera", "Compositor",
