@@ -59,9 +59,9 @@ class Segmenter:
                         num_threads: int | None = None, fuse: bool = True, amp: str = "auto") -> "Segmenter":
         """Load a checkpoint of :func:`afrlift.vision.train.train` (``best.pt`` or ``last.pt``).
 
-        ``amp="auto"``: bfloat16 autocast on the CPU where the training run used it (its timed
-        probe found bf16 faster on that machine, and its test scores were computed in bf16),
-        float32 otherwise; "off" / "bf16" force either."""
+        ``amp="auto"``: bfloat16 autocast on the CPU where the training run used it (it ran on
+        a CPU with bf16 instructions, and its test scores were computed in bf16), float32
+        otherwise; "off" / "bf16" force either."""
         state = load_checkpoint(path, map_location=device)
         if amp == "auto":
             trained = state.get("amp", {})

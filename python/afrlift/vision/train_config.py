@@ -57,8 +57,9 @@ class TrainConfig:
     crop_foreground: share of the crops centred on a random material pixel of their frame
         (nnU-Net's foreground oversampling, 1/3 there); the others lie anywhere.
     amp: mixed precision. On CUDA "auto"/"on" = float16 autocast + GradScaler. On the CPU
-        "auto" times a few bfloat16-autocast steps against float32 and keeps bf16 only if
-        faster (recorded in the history); "on" forces bf16; "off" is float32 everywhere.
+        "auto" trains under bfloat16 autocast where the CPU has bf16 instructions (AMX-BF16 or
+        AVX512-BF16) and in float32 elsewhere (decided from the instruction set, not a timing;
+        recorded in the checkpoints); "on" forces bf16; "off" is float32 everywhere.
     device: "auto" (CUDA if available), "cpu" or "cuda".
     num_threads: torch CPU threads (the laptop target is 2 cores).
     seed: seeds initialisation, shuffling, flips and dropout (epoch by epoch, so a resumed run
