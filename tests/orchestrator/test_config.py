@@ -201,3 +201,11 @@ def test_a_name_that_would_leave_outputs_is_refused_before_any_folder_is_made(tm
     assert proc.returncode != 0
     assert "experiment_name = '../../escaped' is not allowed" in proc.stderr + proc.stdout
     assert not (tmp_path / "escaped").exists() and not (work / "outputs").exists()
+
+
+def test_tensorboard_switch_reaches_the_training_config_and_leaves_the_segmenter_key(tmp_path):
+    from afrlift.pipeline.segmenter import keyed_train_config
+    plain = plan_of(["+experiment=wood"], tmp_path)
+    logged = plan_of(["+experiment=wood", "vision.train.tensorboard=true"], tmp_path)
+    assert plain.train.tensorboard is False and logged.train.tensorboard is True
+    assert keyed_train_config(plain.train) == keyed_train_config(logged.train)   # the same cached network

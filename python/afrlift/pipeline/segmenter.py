@@ -3,7 +3,8 @@ best checkpoint on the test and shifted sets (Table 3).
 
 Cached by the training config (less what only changes how long or how verbosely it runs) and
 the dataset's key; training resumes from its checkpoint after an interruption, and
-``final.json`` marks a finished run.
+``final.json`` marks a finished run. With ``vision.train.tensorboard=true`` the per-epoch
+scalars are also TensorBoard event files in ``<training directory>/tensorboard``.
 """
 from __future__ import annotations
 
@@ -86,10 +87,14 @@ def _finished_training(final: pathlib.Path, best: pathlib.Path) -> dict | None:
     return info
 
 
+def keyed_train_config(config: TrainConfig) -> dict:
+    """The training config as the segmenter's cache key sees it (less RESUMABLE_TRAIN_KEYS)."""
+    return {k: v for k, v in config.to_dict().items() if k not in RESUMABLE_TRAIN_KEYS}
+
+
 def run(inputs: SegmenterInputs, config: TrainConfig, cache: Cache) -> SegmenterResult:
     root = pathlib.Path(inputs.dataset.root)
-    key = cache.key({"train": {k: v for k, v in config.to_dict().items() if k not in RESUMABLE_TRAIN_KEYS},
-                     "data": inputs.dataset.key, "v": 1})
+    key = cache.key({"train": keyed_train_config(config), "data": inputs.dataset.key, "v": 1})
     out = cache.dir("vision", "segmenter", key)
     final, best = out / "final.json", out / "best.pt"
     t0 = time.perf_counter()
