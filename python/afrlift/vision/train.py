@@ -27,6 +27,7 @@ from torch import nn
 from afrlift._atomic import write_text_atomic
 from afrlift._cache_files import read_or_missing
 from afrlift.scalar_log import ScalarLog
+from afrlift.validation import require
 from afrlift.vision.amp import autocast, choose_amp
 from afrlift.vision.checkpoint import load_checkpoint, save_checkpoint
 from afrlift.vision.metrics import ScoreAccumulator, SegmentationScores
@@ -79,8 +80,8 @@ class _Sets:
 
 def _device(config: TrainConfig) -> torch.device:
     if config.device == "cuda" or (config.device == "auto" and torch.cuda.is_available()):
-        if not torch.cuda.is_available():
-            raise ValueError("TrainConfig.device is 'cuda' but no CUDA device is available; allowed here: 'cpu', 'auto'")
+        require(torch.cuda.is_available(), "TrainConfig", "device", config.device,
+                "'cpu' or 'auto' here (no CUDA device is available)", sentence=True)
         return torch.device("cuda")
     return torch.device("cpu")
 
