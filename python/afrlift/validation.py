@@ -5,6 +5,13 @@ is allowed.
 that knows where a config came from (the Hydra app knows ``vision.data``) can name the value by
 its own path; :func:`require` raises it when a condition fails. Configs call it from their
 ``__post_init__``, one line per checked field.
+
+A rejection reads ``'owner.key' = value is not allowed; allowed: ...``, or, raised with
+``sentence=True``, ``owner.key must be ..., got value`` (the form of the vision package's
+checks); both carry the same four parts and :meth:`InvalidValue.under` keeps the form.
+:func:`require_number`, :func:`require_choice`, :func:`require_pair` and
+:func:`require_known_keys` are ``require`` with the predicate and the description of what is
+allowed written once.
 """
 from __future__ import annotations
 
@@ -15,9 +22,11 @@ from typing import Any
 class InvalidValue(ValueError):
     """``owner.key = value`` is not allowed; ``allowed`` says what is."""
 
-    def __init__(self, owner: str, key: str, value: Any, allowed: str) -> None:
+    def __init__(self, owner: str, key: str, value: Any, allowed: str, *, sentence: bool = False) -> None:
         self.owner, self.key, self.value, self.allowed = owner, key, value, allowed
-        super().__init__(f"'{self.path}' = {value!r} is not allowed; allowed: {allowed}")
+        self.sentence = sentence
+        super().__init__(f"{self.path} must be {allowed}, got {value!r}" if sentence
+                         else f"'{self.path}' = {value!r} is not allowed; allowed: {allowed}")
 
     @property
     def path(self) -> str:
@@ -25,13 +34,13 @@ class InvalidValue(ValueError):
 
     def under(self, owner: str) -> "InvalidValue":
         """The same rejection named from ``owner`` (a config path such as ``vision.data``)."""
-        return InvalidValue(owner, self.key, self.value, self.allowed)
+        return InvalidValue(owner, self.key, self.value, self.allowed, sentence=self.sentence)
 
 
-def require(ok: bool, owner: str, key: str, value: Any, allowed: str) -> None:
+def require(ok: bool, owner: str, key: str, value: Any, allowed: str, *, sentence: bool = False) -> None:
     """Raise :class:`InvalidValue` unless ``ok``."""
     if not ok:
-        raise InvalidValue(owner, key, value, allowed)
+        raise InvalidValue(owner, key, value, allowed, sentence=sentence)
 
 
 def is_int(value: Any, lo: int, hi: int) -> bool:
@@ -57,33 +66,53 @@ def is_path_name(value: Any) -> bool:
         and ".." not in value
 
 
-def is_one_of(value: Any, options) -> bool:
-    """``value`` is one of ``options`` (compared with ``==``, as ``in`` does)."""
-    return value in tuple(options)
+def interval(lo: float | None, hi: float | None, *, lo_open: bool = False, hi_open: bool = False) -> str:
+    """``[lo, hi]`` as text, ``(`` / ``)`` at open ends, -inf / inf for a missing bound."""
+    lo_s = "-inf" if lo is None else repr(lo)
+    hi_s = "inf" if hi is None else repr(hi)
+    return f"{'(' if lo_open else '['}{lo_s}, {hi_s}{')' if hi_open else ']'}"
 
 
-def interval(lo: float, hi: float, *, lo_open: bool = False, hi_open: bool = False) -> str:
-    """The range [lo, hi] as text for ``allowed``, with '(' or ')' at an open end."""
-    return f"{'(' if lo_open else '['}{lo}, {hi}{')' if hi_open else ']'}"
+def is_number(value: Any, lo: float | None = None, hi: float | None = None, *, lo_open: bool = False,
+              hi_open: bool = False, integer: bool = False) -> bool:
+    """``value`` is a real number, an integral one if ``integer`` (numpy scalars count; bools,
+    strings and NaN do not), in the range (None: unbounded on that side)."""
+    import numbers
+    kind = numbers.Integral if integer else numbers.Real
+    if isinstance(value, bool) or not isinstance(value, kind) or value != value:
+        return False
+    if lo is not None and (value < lo or (lo_open and value == lo)):
+        return False
+    return hi is None or not (value > hi or (hi_open and value == hi))
 
 
-def require_real(owner: str, key: str, value: Any, lo: float, hi: float, *,
-                 lo_open: bool = False, hi_open: bool = False) -> None:
-    """Raise :class:`InvalidValue` unless ``value`` is a finite real in the range (see
-    :func:`is_real`); ``allowed`` is the range itself, so the message and the check share
-    their bounds."""
-    require(is_real(value, lo, hi, lo_open=lo_open, hi_open=hi_open), owner, key, value,
-            interval(lo, hi, lo_open=lo_open, hi_open=hi_open))
+def require_number(owner: str, key: str, value: Any, lo: float | None = None, hi: float | None = None, *,
+                   lo_open: bool = False, hi_open: bool = False, integer: bool = False,
+                   sentence: bool = True) -> None:
+    """:func:`require` that ``value`` :func:`is_number` in the range (``key must be a number in
+    [lo, hi], got value``; ``sentence=False``: the ``'key' = value is not allowed`` form)."""
+    kind = "an integer" if integer else "a number"
+    require(is_number(value, lo, hi, lo_open=lo_open, hi_open=hi_open, integer=integer), owner, key,
+            value, f"{kind} in {interval(lo, hi, lo_open=lo_open, hi_open=hi_open)}", sentence=sentence)
 
 
-def require_int(owner: str, key: str, value: Any, lo: int, hi: int) -> None:
-    """Raise :class:`InvalidValue` unless ``value`` is an integer in [lo, hi] (see :func:`is_int`)."""
-    require(is_int(value, lo, hi), owner, key, value, f"an integer in [{lo}, {hi}]")
+def require_choice(owner: str, key: str, value: Any, allowed, *, sentence: bool = True) -> None:
+    """:func:`require` that ``value`` is one of ``allowed`` (``key must be one of (...), got value``)."""
+    allowed = tuple(allowed)
+    require(value in allowed, owner, key, value, f"one of {allowed!r}", sentence=sentence)
 
 
-def require_one_of(owner: str, key: str, value: Any, options) -> None:
-    """Raise :class:`InvalidValue` unless ``value`` is one of ``options``."""
-    require(is_one_of(value, options), owner, key, value, f"one of {tuple(options)}")
+def require_pair(owner: str, key: str, value: Any, lo: float | None = None, hi: float | None = None) -> None:
+    """:func:`require` that ``value`` is a pair (low, high) of numbers with lo <= low <= high <= hi."""
+    try:
+        low, high = value
+    except (TypeError, ValueError):
+        low = high = None
+    require(is_number(low) and is_number(high), owner, key, value, "a pair (low, high) of numbers",
+            sentence=True)
+    require(low <= high, owner, key, value, "a pair with low <= high", sentence=True)
+    require_number(owner, f"{key}[0]", low, lo, hi)
+    require_number(owner, f"{key}[1]", high, lo, hi)
 
 
 def require_known_keys(owner: str, mapping, known) -> None:

@@ -125,9 +125,9 @@ def test_wrong_type_fails_at_composition_naming_key_and_value():
 
 
 @pytest.mark.parametrize("override, words", [
-    ("scene.slice_width=0.01", ["scene", "slice_width", "0.01", "allowed: [0.125, 5.0]"]),
-    ("materials.wood.restitution=1.5", ["materials.wood", "restitution", "1.5", "allowed: [0.01, 1.0]"]),
-    ("reward.red_threshold=1.2", ["reward", "red_threshold", "1.2", "allowed: [0.0, 1.0)"]),
+    ("scene.slice_width=0.01", ["scene", "slice_width", "0.01", "allowed: a number in [0.125, 5.0]"]),
+    ("materials.wood.restitution=1.5", ["materials.wood", "restitution", "1.5", "allowed: a number in [0.01, 1.0]"]),
+    ("reward.red_threshold=1.2", ["reward", "red_threshold", "1.2", "allowed: a number in [0.0, 1.0)"]),
     ("rl.a3c.processes=0", ["rl.a3c", "processes", "0", "[1, 1024]"]),
     ("vision.train.lr=-1", ["vision.train", "lr", "-1", "(0.0, 1.0]"]),
     ("psd.fractions=[0.5,0.6,0.1]", ["psd", "fractions", "sum"]),
@@ -201,3 +201,11 @@ def test_a_name_that_would_leave_outputs_is_refused_before_any_folder_is_made(tm
     assert proc.returncode != 0
     assert "experiment_name = '../../escaped' is not allowed" in proc.stderr + proc.stdout
     assert not (tmp_path / "escaped").exists() and not (work / "outputs").exists()
+
+
+def test_tensorboard_switch_reaches_the_training_config_and_leaves_the_segmenter_key(tmp_path):
+    from afrlift.pipeline.segmenter import keyed_train_config
+    plain = plan_of(["+experiment=wood"], tmp_path)
+    logged = plan_of(["+experiment=wood", "vision.train.tensorboard=true"], tmp_path)
+    assert plain.train.tensorboard is False and logged.train.tensorboard is True
+    assert keyed_train_config(plain.train) == keyed_train_config(logged.train)   # the same cached network

@@ -148,4 +148,4 @@ def test_bad_value_on_the_command_line_exits_with_the_key_value_and_range(tmp_pa
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2
     assert "scene" in proc.stderr and "pulley_radius' = 9" in proc.stderr \
-        and "allowed: [0.05, 3.0]" in proc.stderr
+        and "allowed: a number in [0.05, 3.0]" in proc.stderr

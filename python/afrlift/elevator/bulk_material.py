@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, fields
 
-from afrlift.validation import require, require_known_keys, require_one_of, require_real
+from afrlift.validation import require, require_choice, require_known_keys, require_number
 
 _OWNER = "MaterialConfig"
 
@@ -55,19 +55,19 @@ class MaterialConfig:
     def __post_init__(self) -> None:
         require(isinstance(self.name, str) and self.name != "", _OWNER, "name", self.name,
                 "a non-empty string")
-        require_real(_OWNER, "young", self.young, 1e4, 1e12)
-        require_real(_OWNER, "poisson", self.poisson, 0.0, 0.5, hi_open=True)
-        require_real(_OWNER, "density", self.density, 1.0, 2e4)
+        require_number(_OWNER, "young", self.young, 1e4, 1e12, sentence=False)
+        require_number(_OWNER, "poisson", self.poisson, 0.0, 0.5, hi_open=True, sentence=False)
+        require_number(_OWNER, "density", self.density, 1.0, 2e4, sentence=False)
         for k in ("restitution", "wall_restitution"):
-            require_real(_OWNER, k, getattr(self, k), 0.01, 1.0)
+            require_number(_OWNER, k, getattr(self, k), 0.01, 1.0, sentence=False)
         for k in ("friction", "wall_friction"):
-            require_real(_OWNER, k, getattr(self, k), 0.0, 10.0)
+            require_number(_OWNER, k, getattr(self, k), 0.0, 10.0, sentence=False)
         for k in ("rolling_friction", "wall_rolling_friction"):
-            require_real(_OWNER, k, getattr(self, k), 0.0, 10.0)
+            require_number(_OWNER, k, getattr(self, k), 0.0, 10.0, sentence=False)
         for k in ("cohesion", "wall_cohesion"):
-            require_real(_OWNER, k, getattr(self, k), 0.0, 1e8)
-        require_one_of(_OWNER, "rolling_model", self.rolling_model, ("cdt", "epsd2"))
-        require_real(_OWNER, "bulk_density", self.bulk_density, 0.1, self.density)
+            require_number(_OWNER, k, getattr(self, k), 0.0, 1e8, sentence=False)
+        require_choice(_OWNER, "rolling_model", self.rolling_model, ("cdt", "epsd2"), sentence=False)
+        require_number(_OWNER, "bulk_density", self.bulk_density, 0.1, self.density, sentence=False)
 
     def to_dict(self) -> dict:
         return asdict(self)

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 
-from afrlift.validation import require_known_keys, require_one_of, require_real
+from afrlift.validation import require_choice, require_known_keys, require_number
 
 _OWNER = "Infeed"
 UNITS = ("m/s", "kg/s", "t/h")
@@ -21,14 +21,14 @@ class Infeed:
     unit: str = "m/s"
 
     def __post_init__(self) -> None:
-        require_one_of(_OWNER, "unit", self.unit, UNITS)
+        require_choice(_OWNER, "unit", self.unit, UNITS, sentence=False)
         hi = {"m/s": 10.0, "kg/s": 1e4, "t/h": 3.6e4}[self.unit]
-        require_real(_OWNER, "value", self.value, 0.0, hi, lo_open=True)
+        require_number(_OWNER, "value", self.value, 0.0, hi, lo_open=True, sentence=False)
 
     def mass_flow(self, opening_area: float, bulk_density: float) -> float:
         """Mass flow [kg/s] for the full feed opening of area [m^2] and bulk density [kg/m^3]."""
-        require_real(_OWNER, "opening_area", opening_area, 0.0, 100.0, lo_open=True)
-        require_real(_OWNER, "bulk_density", bulk_density, 0.0, 2e4, lo_open=True)
+        require_number(_OWNER, "opening_area", opening_area, 0.0, 100.0, lo_open=True, sentence=False)
+        require_number(_OWNER, "bulk_density", bulk_density, 0.0, 2e4, lo_open=True, sentence=False)
         if self.unit == "m/s":
             return float(bulk_density * self.value * opening_area)
         if self.unit == "kg/s":

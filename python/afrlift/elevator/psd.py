@@ -10,7 +10,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from afrlift.validation import require, require_known_keys, require_one_of
+from afrlift.validation import require, require_choice, require_known_keys
 
 _OWNER = "PSD"
 DEFAULT_RADII = (0.03, 0.015, 0.005)
@@ -31,7 +31,7 @@ class PSD:
     def __post_init__(self) -> None:
         object.__setattr__(self, "fractions", tuple(float(f) for f in self.fractions))
         object.__setattr__(self, "radii", tuple(float(r) for r in self.radii))
-        require_one_of(_OWNER, "basis", self.basis, ("mass", "count"))
+        require_choice(_OWNER, "basis", self.basis, ("mass", "count"), sentence=False)
         require(len(self.radii) > 0 and len(self.fractions) == len(self.radii), _OWNER,
                 "fractions", self.fractions, f"one entry per radius {self.radii!r}")
         for k, r in enumerate(self.radii):

@@ -21,7 +21,7 @@ from typing import Callable, Iterable, Iterator
 
 from afrlift.elevator.record import RunRecord
 from afrlift.elevator.request import MeasurementRequest
-from afrlift.validation import require, require_int, require_real
+from afrlift.validation import require, require_number
 
 Simulate = Callable[[MeasurementRequest], RunRecord]
 
@@ -134,8 +134,8 @@ def simulate_on_ray(requests: Iterable[MeasurementRequest], simulate: Simulate |
     require(isinstance(address, str), o, "address", address,
             "a string (fill.ray_address: 'auto', a head's host:port or ray:// address, or '' "
             "to start a local Ray)")
-    require_real(o, "cpus_per_task", cpus_per_task, 0, 1024, lo_open=True)
-    require_int(o, "max_retries", max_retries, 0, 100)
+    require_number(o, "cpus_per_task", cpus_per_task, 0, 1024, lo_open=True, sentence=False)
+    require_number(o, "max_retries", max_retries, 0, 100, integer=True, sentence=False)
     requests = list(requests)
     if not requests:
         return

@@ -5,7 +5,7 @@ import hashlib
 import json
 from dataclasses import asdict, dataclass, field, fields
 
-from afrlift.validation import require, require_int, require_known_keys, require_real
+from afrlift.validation import require, require_known_keys, require_number
 from afrlift.elevator.infeed import Infeed
 from afrlift.elevator.bulk_material import MaterialConfig
 from afrlift.elevator.psd import PSD
@@ -48,17 +48,17 @@ class DemNumerics:
 
     def __post_init__(self) -> None:
         o = "DemNumerics"
-        require_real(o, "dt_fraction", self.dt_fraction, 0.005, 0.3)
-        require_int(o, "threads", self.threads, 1, 256)
-        require_real(o, "probe_interval", self.probe_interval, 1e-4, 0.05)
-        require_int(o, "frames_per_bucket", self.frames_per_bucket, 0, 100)
-        require_real(o, "discharge_start", self.discharge_start, -90.0, 180.0)
-        require_real(o, "discharge_end", self.discharge_end, self.discharge_start, 270.0, lo_open=True)
-        require_real(o, "flight_margin", self.flight_margin, 0.0, 10.0)
-        require_real(o, "max_time", self.max_time, 0.1, 1000.0)
-        require_real(o, "feed_interval", self.feed_interval, 0.001, 1.0)
-        require_real(o, "resolved_fraction", self.resolved_fraction, 0.9, 1.0)
-        require_real(o, "skin_fraction", self.skin_fraction, 0.1, 4.0)
+        require_number(o, "dt_fraction", self.dt_fraction, 0.005, 0.3, sentence=False)
+        require_number(o, "threads", self.threads, 1, 256, integer=True, sentence=False)
+        require_number(o, "probe_interval", self.probe_interval, 1e-4, 0.05, sentence=False)
+        require_number(o, "frames_per_bucket", self.frames_per_bucket, 0, 100, integer=True, sentence=False)
+        require_number(o, "discharge_start", self.discharge_start, -90.0, 180.0, sentence=False)
+        require_number(o, "discharge_end", self.discharge_end, self.discharge_start, 270.0, lo_open=True, sentence=False)
+        require_number(o, "flight_margin", self.flight_margin, 0.0, 10.0, sentence=False)
+        require_number(o, "max_time", self.max_time, 0.1, 1000.0, sentence=False)
+        require_number(o, "feed_interval", self.feed_interval, 0.001, 1.0, sentence=False)
+        require_number(o, "resolved_fraction", self.resolved_fraction, 0.9, 1.0, sentence=False)
+        require_number(o, "skin_fraction", self.skin_fraction, 0.1, 4.0, sentence=False)
 
     @classmethod
     def from_dict(cls, d: dict) -> "DemNumerics":
@@ -81,8 +81,8 @@ class MeasurementRequest:
     which keeps the keys of existing records)."""
 
     def __post_init__(self) -> None:
-        require_real("MeasurementRequest", "speed", self.speed, 0.1, 5.0)
-        require_int("MeasurementRequest", "seed", self.seed, 0, 2 ** 31 - 1)
+        require_number("MeasurementRequest", "speed", self.speed, 0.1, 5.0, sentence=False)
+        require_number("MeasurementRequest", "seed", self.seed, 0, 2 ** 31 - 1, integer=True, sentence=False)
         r_max = max(self.psd.radii)
         require(not self.scene.slice or 4.0 * r_max + 0.01 <= self.scene.width, "SceneConfig",
                 "slice_width", self.scene.slice_width,

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, fields
 
-from afrlift.validation import require, require_int, require_known_keys, require_one_of, require_real
+from afrlift.validation import require, require_choice, require_known_keys, require_number
 
 _OWNER = "SceneConfig"
 
@@ -93,32 +93,32 @@ class SceneConfig:
 
     def __post_init__(self) -> None:
         o = _OWNER
-        require_one_of(o, "mode", self.mode, ("head", "full"))
+        require_choice(o, "mode", self.mode, ("head", "full"), sentence=False)
         require(isinstance(self.slice, bool), o, "slice", self.slice, "true or false")
-        require_real(o, "slice_width", self.slice_width, 0.125, 5.0)
-        require_real(o, "bucket_width", self.bucket_width, 0.12, 5.0)
-        require_real(o, "pulley_radius", self.pulley_radius, 0.05, 3.0)
-        require_real(o, "bucket_projection", self.bucket_projection, 0.03, 1.0)
-        require_real(o, "bucket_depth", self.bucket_depth, 0.03, 1.0)
-        require_real(o, "bucket_bottom", self.bucket_bottom, 0.0, self.bucket_projection, hi_open=True)
+        require_number(o, "slice_width", self.slice_width, 0.125, 5.0, sentence=False)
+        require_number(o, "bucket_width", self.bucket_width, 0.12, 5.0, sentence=False)
+        require_number(o, "pulley_radius", self.pulley_radius, 0.05, 3.0, sentence=False)
+        require_number(o, "bucket_projection", self.bucket_projection, 0.03, 1.0, sentence=False)
+        require_number(o, "bucket_depth", self.bucket_depth, 0.03, 1.0, sentence=False)
+        require_number(o, "bucket_bottom", self.bucket_bottom, 0.0, self.bucket_projection, hi_open=True, sentence=False)
         hi_angle = math.degrees(math.atan2(self.bucket_depth,
                                            self.bucket_projection - self.bucket_bottom))
-        require_real(o, "front_lip_angle", self.front_lip_angle, 10.0, hi_angle, hi_open=True)
-        require_real(o, "pitch", self.pitch, 1.2 * self.bucket_depth, 5.0)
-        require_real(o, "belt_plate", self.belt_plate, 0.01, self.pitch)
-        require_real(o, "acceleration", self.acceleration, 0.01, 100.0)
-        require_real(o, "casing_clearance", self.casing_clearance, 0.01, 1.0)
-        require_real(o, "lip_clearance", self.lip_clearance, 0.01, 1.0)
-        require_real(o, "lip_height", self.lip_height, -3.0, self.pulley_radius)
-        require_real(o, "chute_width", self.chute_width, 0.05, 5.0)
-        require_real(o, "hood_clearance", self.hood_clearance, 0.02, 3.0)
-        require_real(o, "fallback_level", self.fallback_level, -10.0, self.lip_height - 0.05)
-        require_real(o, "chute_sink_drop", self.chute_sink_drop, 0.02, 2.0)
-        require_real(o, "head_entry", self.head_entry, 0.0, 2.0)
-        require_real(o, "lower_loop", self.lower_loop, -self.fallback_level + 0.1, 20.0)
-        require_real(o, "elevator_height", self.elevator_height, 2 * self.pulley_radius + 0.5, 100.0)
-        require_real(o, "feed_height", self.feed_height, 0.0, self.elevator_height - 0.5)
-        require_real(o, "feed_opening", self.feed_opening, 0.005, 2.0)
+        require_number(o, "front_lip_angle", self.front_lip_angle, 10.0, hi_angle, hi_open=True, sentence=False)
+        require_number(o, "pitch", self.pitch, 1.2 * self.bucket_depth, 5.0, sentence=False)
+        require_number(o, "belt_plate", self.belt_plate, 0.01, self.pitch, sentence=False)
+        require_number(o, "acceleration", self.acceleration, 0.01, 100.0, sentence=False)
+        require_number(o, "casing_clearance", self.casing_clearance, 0.01, 1.0, sentence=False)
+        require_number(o, "lip_clearance", self.lip_clearance, 0.01, 1.0, sentence=False)
+        require_number(o, "lip_height", self.lip_height, -3.0, self.pulley_radius, sentence=False)
+        require_number(o, "chute_width", self.chute_width, 0.05, 5.0, sentence=False)
+        require_number(o, "hood_clearance", self.hood_clearance, 0.02, 3.0, sentence=False)
+        require_number(o, "fallback_level", self.fallback_level, -10.0, self.lip_height - 0.05, sentence=False)
+        require_number(o, "chute_sink_drop", self.chute_sink_drop, 0.02, 2.0, sentence=False)
+        require_number(o, "head_entry", self.head_entry, 0.0, 2.0, sentence=False)
+        require_number(o, "lower_loop", self.lower_loop, -self.fallback_level + 0.1, 20.0, sentence=False)
+        require_number(o, "elevator_height", self.elevator_height, 2 * self.pulley_radius + 0.5, 100.0, sentence=False)
+        require_number(o, "feed_height", self.feed_height, 0.0, self.elevator_height - 0.5, sentence=False)
+        require_number(o, "feed_opening", self.feed_opening, 0.005, 2.0, sentence=False)
         require(len(self.window) == 4, o, "window", self.window, "(x_min, x_max, z_min, z_max)")
         object.__setattr__(self, "window", tuple(float(v) for v in self.window))
         x0, x1, z0, z1 = self.window
@@ -131,11 +131,11 @@ class SceneConfig:
                 f"inside the head casing: x from the back wall ({self.x_back:.3f} m) to the hood's "
                 f"front wall ({self.x_front:.3f} m = lip radius + lip_clearance + chute_width) and "
                 f"z up to the roof ({self.z_roof:.3f} m)")
-        require_real(o, "reward_height", self.reward_height, 0.01, 5.0)
-        require_real(o, "reward_reach", self.reward_reach, 0.01, 5.0)
-        require_int(o, "buckets_measured", self.buckets_measured, 1, 50)
-        require_real(o, "air_density", self.air_density, 0.0, 10.0)
-        require_real(o, "air_viscosity", self.air_viscosity, 1e-7, 1e-2)
+        require_number(o, "reward_height", self.reward_height, 0.01, 5.0, sentence=False)
+        require_number(o, "reward_reach", self.reward_reach, 0.01, 5.0, sentence=False)
+        require_number(o, "buckets_measured", self.buckets_measured, 1, 50, integer=True, sentence=False)
+        require_number(o, "air_density", self.air_density, 0.0, 10.0, sentence=False)
+        require_number(o, "air_viscosity", self.air_viscosity, 1e-7, 1e-2, sentence=False)
 
     @property
     def width(self) -> float:

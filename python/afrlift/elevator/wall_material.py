@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from afrlift.validation import require_real
+from afrlift.validation import require_number
 
 _OWNER = "WallConfig"
 
@@ -22,6 +22,6 @@ class WallConfig:
     """Density [kg/m^3] (enters nothing for a prescribed-motion wall but the type table)."""
 
     def __post_init__(self) -> None:
-        require_real(_OWNER, "young", self.young, 1e4, 1e12)
-        require_real(_OWNER, "poisson", self.poisson, 0.0, 0.5, hi_open=True)
-        require_real(_OWNER, "density", self.density, 1.0, 2e4)
+        require_number(_OWNER, "young", self.young, 1e4, 1e12, sentence=False)
+        require_number(_OWNER, "poisson", self.poisson, 0.0, 0.5, hi_open=True, sentence=False)
+        require_number(_OWNER, "density", self.density, 1.0, 2e4, sentence=False)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, fields
 
-from afrlift.validation import require, require_int, require_known_keys, require_real
+from afrlift.validation import require, require_known_keys, require_number
 
 _OWNER = "RewardConfig"
 
@@ -69,21 +69,21 @@ class RewardConfig:
     scale: q is the delivered flow in units of that feed)."""
 
     def __post_init__(self) -> None:
-        require_real(_OWNER, "eps_px", self.eps_px, 0.0, 1e4, lo_open=True)
+        require_number(_OWNER, "eps_px", self.eps_px, 0.0, 1e4, lo_open=True, sentence=False)
         for name in ("reference_width", "reference_height", "min_samples"):
-            require_int(_OWNER, name, getattr(self, name), 1, 100_000)
+            require_number(_OWNER, name, getattr(self, name), 1, 100_000, integer=True, sentence=False)
         require(isinstance(self.remove_outliers, bool), _OWNER, "remove_outliers",
                 self.remove_outliers, "true or false")
-        require_real(_OWNER, "red_threshold", self.red_threshold, 0.0, 1.0, hi_open=True)
+        require_number(_OWNER, "red_threshold", self.red_threshold, 0.0, 1.0, hi_open=True, sentence=False)
         for name in ("penalty_offset", "base_offset", "success_reward"):
-            require_real(_OWNER, name, getattr(self, name), -100.0, 100.0)
-        require_real(_OWNER, "share_weight", self.share_weight, 0.0, 100.0)
-        require_real(_OWNER, "speed_weight", self.speed_weight, 0.0, 100.0)
-        require_real(_OWNER, "success_ratio", self.success_ratio, 0.0, 1.0, lo_open=True)
-        require_real(_OWNER, "speed_min", self.speed_min, 0.0, 100.0, lo_open=True)
-        require_real(_OWNER, "speed_max", self.speed_max, self.speed_min, 100.0, lo_open=True)
-        require_real(_OWNER, "throughput_weight", self.throughput_weight, 0.0, 100.0)
-        require_real(_OWNER, "throughput_reference", self.throughput_reference, 0.0, 10.0, lo_open=True)
+            require_number(_OWNER, name, getattr(self, name), -100.0, 100.0, sentence=False)
+        require_number(_OWNER, "share_weight", self.share_weight, 0.0, 100.0, sentence=False)
+        require_number(_OWNER, "speed_weight", self.speed_weight, 0.0, 100.0, sentence=False)
+        require_number(_OWNER, "success_ratio", self.success_ratio, 0.0, 1.0, lo_open=True, sentence=False)
+        require_number(_OWNER, "speed_min", self.speed_min, 0.0, 100.0, lo_open=True, sentence=False)
+        require_number(_OWNER, "speed_max", self.speed_max, self.speed_min, 100.0, lo_open=True, sentence=False)
+        require_number(_OWNER, "throughput_weight", self.throughput_weight, 0.0, 100.0, sentence=False)
+        require_number(_OWNER, "throughput_reference", self.throughput_reference, 0.0, 10.0, lo_open=True, sentence=False)
 
     def eps_for(self, width: int, height: int) -> float:
         """DBSCAN radius [px] for an image of width x height: ``eps_px`` scaled by the
