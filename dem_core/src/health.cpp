@@ -67,20 +67,9 @@ void Simulation::report_unhealthy(int64_t bad) const {
   throw Error(DEM_ERR_LOST, s.str());
 }
 
-bool Simulation::scan_after_drift() {
-  const int64_t n = static_cast<int64_t>(p_.size());
-  double max_d2 = 0.0;
-  int flagged = 0;  // some particle is in a sink, lost or blown up: found again below
-  // The common case (nothing flagged) is one branch-free pass; the rare one a serial second.
-#pragma omp parallel for schedule(static) reduction(max : max_d2) reduction(| : flagged)
-  for (int64_t i = 0; i < n; ++i) {
-    const Vec3 x = p_.x.col(i);
-    const bool ok = healthy(x, p_.v.col(i));
-    bool in_sink = false;
-    for (const Sink& s : sinks_) in_sink |= s.contains(x);
-    flagged |= static_cast<int>(!ok || in_sink);
-    max_d2 = std::max(max_d2, (x - p_.x_at_build.col(i)).squaredNorm());
-  }
+// The rest of the drift scan, after step()'s pass over the particles (simulation.cpp) found
+// the largest squared displacement since the build and whether any particle is flagged.
+bool Simulation::after_drift(double max_d2, bool flagged) {
   if (flagged) {
     int64_t bad = first_unhealthy();
     // a particle that blew up into a sink is removed with the others, not reported

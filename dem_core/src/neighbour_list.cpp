@@ -166,6 +166,14 @@ void Simulation::plan_pair_chunks() {
   chunk_offset_[0] = 0;
   for (int c = 0; c < nc; ++c) chunk_offset_[c + 1] = chunk_offset_[c] + (chunk_hi_[c] - chunk_lo_[c]);
   pair_sums_.resize(static_cast<size_t>(chunk_offset_[nc]));
+  const size_t n = p_.size();
+  chunk_first_.assign(n, nc);
+  chunk_last_.assign(n, -1);
+  for (int c = 0; c < nc; ++c)
+    for (int i = chunk_lo_[c]; i < chunk_hi_[c]; ++i) {
+      chunk_first_[i] = std::min(chunk_first_[i], c);
+      chunk_last_[i] = c;
+    }
 }
 
 }  // namespace dem

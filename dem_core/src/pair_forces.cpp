@@ -95,7 +95,6 @@ void Simulation::pair_forces() {
 
 void Simulation::particle_forces() {
   const int64_t n = static_cast<int64_t>(p_.size());
-  const int nc = static_cast<int>(chunk_lo_.size());
   if (w_free_.cols() != n) {
     w_free_.resize(3, n);
     capacity_.resize(n);
@@ -107,7 +106,7 @@ void Simulation::particle_forces() {
     if (air_.enabled) f += drag_force(air_, p_.v.col(i), p_.radius[i]);
     Vec3 t = Vec3::Zero();
     double pair_capacity = 0.0;
-    for (int ch = 0; ch < nc; ++ch) {
+    for (int ch = chunk_first_[i]; ch <= chunk_last_[i]; ++ch) {
       if (i < chunk_lo_[ch] || i >= chunk_hi_[ch]) continue;
       const PairSums& s = pair_sums_[chunk_offset_[ch] + (i - chunk_lo_[ch])];
       f += s.force;
@@ -160,7 +159,7 @@ void Simulation::pair_rolling() {
 #pragma omp parallel for schedule(static)
   for (int64_t i = 0; i < n; ++i) {
     if (capacity_[i] <= 0.0) continue;
-    for (int ch = 0; ch < nc; ++ch) {
+    for (int ch = chunk_first_[i]; ch <= chunk_last_[i]; ++ch) {
       if (i < chunk_lo_[ch] || i >= chunk_hi_[ch]) continue;
       p_.torque.col(i) += pair_sums_[chunk_offset_[ch] + (i - chunk_lo_[ch])].torque;
     }

@@ -115,24 +115,40 @@ void Simulation::step(int64_t n) {
   }
   const double half = 0.5 * dt_;
   for (int64_t s = 0; s < n; ++s) {
+    // The last step's closing half kick (deferred, except after the call's last step), this
+    // step's half kick and drift, and the particle part of the drift scan, in one pass over
+    // the particles: the same operations in the same order as separate passes, so the same
+    // bits, with one loop (and one barrier) instead of three.
+    const bool closing_kick = s > 0;
     const int64_t np = static_cast<int64_t>(p_.size());
-#pragma omp parallel for schedule(static)
+    double max_d2 = 0.0;
+    int flagged = 0;  // some particle is in a sink, lost or blown up: found again after the pass
+#pragma omp parallel for schedule(static) reduction(max : max_d2) reduction(| : flagged)
     for (int64_t i = 0; i < np; ++i) {
+      if (closing_kick) {
+        p_.v.col(i) += half * p_.inv_mass[i] * p_.force.col(i);
+        p_.omega.col(i) += half * p_.inv_inertia[i] * p_.torque.col(i);
+      }
       p_.v.col(i) += half * p_.inv_mass[i] * p_.force.col(i);
       p_.omega.col(i) += half * p_.inv_inertia[i] * p_.torque.col(i);
       p_.x.col(i) += dt_ * p_.v.col(i);
+      const Vec3 x = p_.x.col(i);
+      bool in_sink = false;
+      for (const Sink& sk : sinks_) in_sink |= sk.contains(x);
+      flagged |= static_cast<int>(!healthy(x, p_.v.col(i)) || in_sink);
+      max_d2 = std::max(max_d2, (x - p_.x_at_build.col(i)).squaredNorm());
     }
     time_ += dt_;
     ++steps_;
     update_walls();
-    if (scan_after_drift()) rebuild();
+    if (after_drift(max_d2, flagged != 0)) rebuild();
     compute_forces();
-    const int64_t np2 = static_cast<int64_t>(p_.size());
+  }
+  const int64_t np2 = static_cast<int64_t>(p_.size());
 #pragma omp parallel for schedule(static)
-    for (int64_t i = 0; i < np2; ++i) {
-      p_.v.col(i) += half * p_.inv_mass[i] * p_.force.col(i);
-      p_.omega.col(i) += half * p_.inv_inertia[i] * p_.torque.col(i);
-    }
+  for (int64_t i = 0; i < np2; ++i) {
+    p_.v.col(i) += half * p_.inv_mass[i] * p_.force.col(i);
+    p_.omega.col(i) += half * p_.inv_inertia[i] * p_.torque.col(i);
   }
   // Each step's drift scan checks the state the last half kick left only one step later: the
   // state this call returns is checked here, so that a run that blew up in its last step

@@ -99,14 +99,20 @@ class Simulation {
   void list_walls_in_reach();
   void mark_near_planes();
   double max_mesh_displacement() const;  // largest vertex move of a moving mesh since the build
-  bool scan_after_drift();  // checks, sinks; returns true when a rebuild is due
+  // The drift scan's checks and sinks, given the largest squared displacement since the build
+  // and whether a particle is flagged (in a sink, lost or blown up); true when a rebuild is due.
+  bool after_drift(double max_d2, bool flagged);
   // Removes the particles inside sinks, counting their mass; false if there were none, else
   // new_index maps old particle indices to new ones (-1: removed).
   bool remove_sunk_particles(std::vector<int>& new_index);
   // finite, not faster than max_speed, and inside the domain along every non-periodic axis
   bool healthy(const Vec3& x, const Vec3& v) const {  // inline: the drift scan's inner loop
-    bool ok = finite3(x) && finite3(v) && v.squaredNorm() <= max_speed_ * max_speed_;
-    for (int k = 0; k < 3; ++k) ok &= periodic_[k] || (x[k] >= lo_[k] && x[k] <= hi_[k]);
+    // One comparison per test: v.v <= max_speed^2 is false for a non-finite v (NaN compares
+    // false, an infinity squares to one), and lo <= x <= hi for a non-finite x; only a
+    // periodic axis needs isfinite.
+    bool ok = v.squaredNorm() <= max_speed_ * max_speed_;
+    for (int k = 0; k < 3; ++k)
+      ok &= periodic_[k] ? std::isfinite(x[k]) : (x[k] >= lo_[k] && x[k] <= hi_[k]);
     return ok;
   }
   int64_t first_unhealthy() const;  // the lowest-id particle that is not healthy, or -1
@@ -173,6 +179,9 @@ class Simulation {
   std::vector<int64_t> chunk_start_;       // chunk c holds pairs [chunk_start_[c], chunk_start_[c+1])
   std::vector<int> chunk_lo_, chunk_hi_;   // ... and touches particles [chunk_lo_[c], chunk_hi_[c])
   std::vector<int64_t> chunk_offset_;      // ... whose sums start at pair_sums_[chunk_offset_[c]]
+  // per particle: the first and last chunk whose range holds it (none: first > last), so that
+  // adding a particle's sums visits those chunks only, still in chunk order
+  std::vector<int> chunk_first_, chunk_last_;
   // cdt rolling (rolling_static.h): each pair's capacity at the last force pass (0: apart or
   // not cdt), and per particle the angular velocity its other torques would give after a step
   // and the capacity of all its cdt contacts.

@@ -82,7 +82,8 @@ void Simulation::wall_contacts(int i, Vec3& force, Vec3& torque, CdtWallSums& ro
     }
     return;
   }
-  nc = reduce_wall_candidates(cand, nc);
+  // one candidate is kept as it is (reduce_wall_candidates would keep it), without the sort
+  if (nc > 1) nc = reduce_wall_candidates(cand, nc);
   int matched[kWallSlots];
   match_wall_slots(slots, cand, nc, matched);
 
