@@ -121,22 +121,40 @@ void Simulation::step(int64_t n) {
     // bits, with one loop (and one barrier) instead of three.
     const bool closing_kick = s > 0;
     const int64_t np = static_cast<int64_t>(p_.size());
+    // Raw arrays: the compiler keeps each particle's values in registers (through Eigen's
+    // columns it reloads them after every store, not knowing the arrays apart).
+    double* __restrict xs = p_.x.data();
+    double* __restrict vs = p_.v.data();
+    double* __restrict ws = p_.omega.data();
+    const double* __restrict fs = p_.force.data();
+    const double* __restrict ts = p_.torque.data();
+    const double* __restrict x0 = p_.x_at_build.data();
+    const double* __restrict inv_m = p_.inv_mass.data();
+    const double* __restrict inv_i = p_.inv_inertia.data();
+    const double dt = dt_;
     double max_d2 = 0.0;
     int flagged = 0;  // some particle is in a sink, lost or blown up: found again after the pass
 #pragma omp parallel for schedule(static) reduction(max : max_d2) reduction(| : flagged)
     for (int64_t i = 0; i < np; ++i) {
+      double* x = xs + 3 * i;
+      double* v = vs + 3 * i;
+      double* w = ws + 3 * i;
+      const double* f = fs + 3 * i;
+      const double* t = ts + 3 * i;
+      // v += (dt/2 / m) f and w += (dt/2 / I) t, component by component as Eigen evaluates them
+      const double kv = half * inv_m[i], kw = half * inv_i[i];
       if (closing_kick) {
-        p_.v.col(i) += half * p_.inv_mass[i] * p_.force.col(i);
-        p_.omega.col(i) += half * p_.inv_inertia[i] * p_.torque.col(i);
+        for (int k = 0; k < 3; ++k) v[k] += kv * f[k];
+        for (int k = 0; k < 3; ++k) w[k] += kw * t[k];
       }
-      p_.v.col(i) += half * p_.inv_mass[i] * p_.force.col(i);
-      p_.omega.col(i) += half * p_.inv_inertia[i] * p_.torque.col(i);
-      p_.x.col(i) += dt_ * p_.v.col(i);
-      const Vec3 x = p_.x.col(i);
+      for (int k = 0; k < 3; ++k) v[k] += kv * f[k];
+      for (int k = 0; k < 3; ++k) w[k] += kw * t[k];
+      for (int k = 0; k < 3; ++k) x[k] += dt * v[k];
+      const Vec3 xi(x[0], x[1], x[2]);
       bool in_sink = false;
-      for (const Sink& sk : sinks_) in_sink |= sk.contains(x);
-      flagged |= static_cast<int>(!healthy(x, p_.v.col(i)) || in_sink);
-      max_d2 = std::max(max_d2, (x - p_.x_at_build.col(i)).squaredNorm());
+      for (const Sink& sk : sinks_) in_sink |= sk.contains(xi);
+      flagged |= static_cast<int>(!healthy(xi, Vec3(v[0], v[1], v[2])) || in_sink);
+      max_d2 = std::max(max_d2, (xi - Vec3(x0[3 * i], x0[3 * i + 1], x0[3 * i + 2])).squaredNorm());
     }
     time_ += dt_;
     ++steps_;

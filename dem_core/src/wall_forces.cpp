@@ -2,6 +2,7 @@
 // contacts that double count a surface are dropped (wall_contacts.h), each contact finds its
 // history among last step's slots, and the contact law gives its force and torques.
 #include <cmath>
+#include <new>
 
 #include "simulation.h"
 
@@ -87,15 +88,21 @@ void Simulation::wall_contacts(int i, Vec3& force, Vec3& torque, CdtWallSums& ro
   int matched[kWallSlots];
   match_wall_slots(slots, cand, nc, matched);
 
-  WallSlot next[kWallSlots];
+  // This step's slots, built only as far as there are contacts (not all kWallSlots, each
+  // zeroed and copied, for the one contact most particles at a wall have).
+  union NextSlots {
+    WallSlot s[kWallSlots];
+    NextSlots() {}
+    ~NextSlots() {}
+  } next_slots;
+  WallSlot* next = next_slots.s;
   const Vec3 x = p_.x.col(i), v = p_.v.col(i), w = p_.omega.col(i);
   const double r = p_.radius[i];
   for (int k = 0; k < nc; ++k) {
     const WallCandidate& cw = cand[k];
     const Mesh& m = meshes_[cw.mesh];
-    next[k].mesh = cw.mesh;
-    next[k].tri = cw.tri;
-    next[k].history = matched[k] >= 0 ? slots[matched[k]].history : ContactHistory{};
+    new (&next[k]) WallSlot{cw.mesh, cw.tri,
+                            matched[k] >= 0 ? slots[matched[k]].history : ContactHistory{}};
     ContactInput c;
     c.n = (x - cw.point) / cw.dist;
     c.overlap = r - cw.dist;
@@ -119,7 +126,10 @@ void Simulation::wall_contacts(int i, Vec3& force, Vec3& torque, CdtWallSums& ro
     rolling.capacity += out.rolling_capacity;
     rolling.w_ref += out.rolling_capacity * w_wall;
   }
-  for (int s = 0; s < kWallSlots; ++s) slots[s] = s < nc ? next[s] : WallSlot{};
+  for (int s = 0; s < nc; ++s) slots[s] = next[s];
+  // a slot with no mesh is empty already (slots are only ever written whole)
+  for (int s = nc; s < kWallSlots; ++s)
+    if (slots[s].mesh != -1) slots[s] = WallSlot{};
   wall_in_use_[i] = 1;
 }
 
