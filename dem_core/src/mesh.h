@@ -2,6 +2,7 @@
 // vertices in a reference pose and the current ones; the contact search reads the current ones.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <vector>
 
@@ -22,6 +23,22 @@ struct ClosestPoint {
 // Closest point of triangle (a, b, c) to p, with the feature it lies on (Voronoi regions).
 ClosestPoint closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b,
                                        const Vec3& c);
+
+// Squared distance from p to the bounding box of triangle (a, b, c): never more than to the
+// triangle itself, and a few comparisons instead of the closest point. A caller that rejects
+// with it leaves the exact test's decisions as they were when it rejects only past a relative
+// margin far above the rounding of either distance (kBoxRejectMargin).
+inline double triangle_box_distance2(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  double d2 = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double lo = std::min(a[k], std::min(b[k], c[k]));
+    const double hi = std::max(a[k], std::max(b[k], c[k]));
+    const double out = std::max(lo - p[k], p[k] - hi);
+    if (out > 0.0) d2 += out * out;
+  }
+  return d2;
+}
+constexpr double kBoxRejectMargin = 1.0 + 1e-6;
 
 struct Mesh {
   int type = 0;

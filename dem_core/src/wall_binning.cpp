@@ -59,6 +59,7 @@ void Simulation::walls_in_reach_of(int64_t i, std::vector<int>& out) const {
   const Vec3 x = p_.x.col(i);
   const double reach = p_.radius[i] + skin_;
   const double reach2 = reach * reach;
+  const double reject2 = reach2 * kBoxRejectMargin;  // the bounding box first (mesh.h)
   const int cell = cell_of_[i];
   for (int e = static_bins_.begin(cell); e < static_bins_.end(cell); ++e) {
     const int id = static_bins_.item(e);
@@ -66,13 +67,16 @@ void Simulation::walls_in_reach_of(int64_t i, std::vector<int>& out) const {
     const Mesh& mesh = meshes_[ref.mesh];
     const auto& tri = mesh.triangles[ref.tri];
     const Vec3 a = mesh.vertices.col(tri[0]), b = mesh.vertices.col(tri[1]), c = mesh.vertices.col(tri[2]);
-    if ((x - closest_point_on_triangle(x, a, b, c).point).squaredNorm() <= reach2) out.push_back(id);
+    if (triangle_box_distance2(x, a, b, c) <= reject2 &&
+        (x - closest_point_on_triangle(x, a, b, c).point).squaredNorm() <= reach2)
+      out.push_back(id);
   }
   // ids ascending within a cell, so the list keeps the order of the triangles
   for (int e = moving_bins_.begin(cell); e < moving_bins_.end(cell); ++e) {
     const int id = moving_bins_.item(e);
     const auto& c = moving_corners_[id - first_moving_id_];
-    if ((x - closest_point_on_triangle(x, c[0], c[1], c[2]).point).squaredNorm() <= reach2)
+    if (triangle_box_distance2(x, c[0], c[1], c[2]) <= reject2 &&
+        (x - closest_point_on_triangle(x, c[0], c[1], c[2]).point).squaredNorm() <= reach2)
       out.push_back(id);
   }
 }

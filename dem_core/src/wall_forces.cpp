@@ -1,6 +1,7 @@
 // A particle's wall contacts: the triangles and planes within its reach are tested, the
 // contacts that double count a surface are dropped (wall_contacts.h), each contact finds its
 // history among last step's slots, and the contact law gives its force and torques.
+#include <algorithm>
 #include <cmath>
 #include <new>
 
@@ -33,12 +34,16 @@ void match_wall_slots(const WallSlot* slots, const WallCandidate* cand, int nc, 
 int Simulation::wall_candidates(int i, WallCandidate* cand) const {
   const Vec3 x = p_.x.col(i);
   const double r = p_.radius[i];
+  const double reject2 = r * r * kBoxRejectMargin;
   int nc = 0;
   for (int e = wall_start_[i]; e < wall_start_[i + 1]; ++e) {
     const TriangleRef ref = tri_refs_[wall_items_[e]];
     const Mesh& m = meshes_[ref.mesh];
     const auto& t = m.triangles[ref.tri];
     const Vec3 a = m.vertices.col(t[0]), b = m.vertices.col(t[1]), c = m.vertices.col(t[2]);
+    // a box out of reach rules the triangle out without the closest point (most of a flat
+    // floor's triangles near a sphere resting on one)
+    if (triangle_box_distance2(x, a, b, c) > reject2) continue;
     const ClosestPoint cp = closest_point_on_triangle(x, a, b, c);
     const double d2 = (x - cp.point).squaredNorm();
     if (d2 >= r * r || d2 == 0.0 || nc >= kMaxWallCandidates) continue;
