@@ -97,18 +97,20 @@ void Simulation::wrap_periodic() {
 }
 
 // The pair history keyed by particle ids (sorted), so that it survives sorting and removals.
+// Only the pairs that touched at the last force pass: a pair apart has had its history reset
+// to zero there (pair_forces), which is what a pair not found gets in carry_pair_history.
 void Simulation::pair_history_by_key(std::vector<int64_t>& sorted_keys,
                                      std::vector<ContactHistory>& sorted_hist) const {
-  std::vector<int64_t> old_keys(pair_i_.size());
-  for (size_t k = 0; k < pair_i_.size(); ++k) old_keys[k] = pair_key(p_.id[pair_i_[k]], p_.id[pair_j_[k]]);
-  std::vector<int> by_key(old_keys.size());
-  std::iota(by_key.begin(), by_key.end(), 0);
-  std::sort(by_key.begin(), by_key.end(), [&](int a, int b) { return old_keys[a] < old_keys[b]; });
-  sorted_keys.resize(old_keys.size());
-  sorted_hist.resize(old_keys.size());
+  std::vector<std::pair<int64_t, int>> by_key;
+  by_key.reserve(pair_i_.size());
+  for (size_t k = 0; k < pair_i_.size(); ++k)
+    if (pair_touch_[k]) by_key.emplace_back(pair_key(p_.id[pair_i_[k]], p_.id[pair_j_[k]]), static_cast<int>(k));
+  std::sort(by_key.begin(), by_key.end());  // keys are unique: one pair each
+  sorted_keys.resize(by_key.size());
+  sorted_hist.resize(by_key.size());
   for (size_t k = 0; k < by_key.size(); ++k) {
-    sorted_keys[k] = old_keys[by_key[k]];
-    sorted_hist[k] = pair_hist_[by_key[k]];
+    sorted_keys[k] = by_key[k].first;
+    sorted_hist[k] = pair_hist_[by_key[k].second];
   }
 }
 
