@@ -26,85 +26,69 @@ void Simulation::pair_forces() {
     PairSums* sums = pair_sums_.data() + chunk_offset_[ch];
     const int base = chunk_lo_[ch];
     std::fill(sums, sums + (chunk_hi_[ch] - base), zero);
-    const int64_t end = chunk_start_[ch + 1];
-    // The list is ordered by owner: each owner's run of pairs sums into registers, stored once
-    // at the end of the run. No other pair of the run writes the owner's sums, so the additions
-    // are the same, in the same order, as straight into the buffer.
-    for (int64_t k = chunk_start_[ch]; k < end;) {
-      const int i = pair_i_[k];
-      const Vec3 xi = p_.x.col(i), vi = p_.v.col(i), wi = p_.omega.col(i);
-      const double ri = p_.radius[i], mi = p_.mass[i];
-      const int64_t idi = p_.id[i];
-      const int ti = p_.type[i];
-      PairSums& si = sums[i - base];
-      Vec3 force_i = si.force, torque_i = si.torque;
-      double capacity_i = si.capacity;
-      for (; k < end && pair_i_[k] == i; ++k) {
-        const int j = pair_j_[k];
-        const Vec3 d = grid_.separation(xi, p_.x.col(j));
-        const double rj = p_.radius[j];
-        const double rs = ri + rj;
-        const double dist2 = d.squaredNorm();
-        if (dist2 >= rs * rs) {
-          // A contact that just ended forgets its history; a pair that stays apart (most of
-          // the list) writes nothing.
-          if (pair_touch_[k]) {
-            pair_hist_[k].reset();
-            pair_touch_[k] = 0;
-            pair_capacity_[k] = 0.0;
-          }
-          continue;
+    for (int64_t k = chunk_start_[ch]; k < chunk_start_[ch + 1]; ++k) {
+      const int i = pair_i_[k], j = pair_j_[k];
+      const Vec3 d = grid_.separation(p_.x.col(i), p_.x.col(j));
+      const double ri = p_.radius[i], rj = p_.radius[j];
+      const double rs = ri + rj;
+      const double dist2 = d.squaredNorm();
+      if (dist2 >= rs * rs) {
+        // A contact that just ended forgets its history; a pair that stays apart (most of the
+        // list) writes nothing.
+        if (pair_touch_[k]) {
+          pair_hist_[k].reset();
+          pair_touch_[k] = 0;
+          pair_capacity_[k] = 0.0;
         }
-        pair_touch_[k] = 1;
-        const double dist = std::sqrt(dist2);
-        // Coincident centres have no normal: push them apart along x, the higher id towards
-        // +x, so that the pair separates the same way whichever of the two owns it.
-        const Vec3 n = dist2 > 0.0 ? Vec3(d * (1.0 / dist))
-                                   : Vec3((idi > p_.id[j] ? 1.0 : -1.0) * Vec3::UnitX());
-        const double mj = p_.mass[j];
-        // One division serves R* = ri rj / rs and m* = mi mj / (mi + mj).
-        const double inv = 1.0 / (rs * (mi + mj));
-        ContactInput c;
-        c.n = n;
-        c.overlap = rs - dist;
-        c.r_eff = ri * rj * (mi + mj) * inv;
-        c.m_eff = mi * mj * rs * inv;
-        c.arm_i = ri - 0.5 * c.overlap;
-        c.arm_j = rj - 0.5 * c.overlap;
-        const PairParams& pp = materials_.pair(ti, p_.type[j]);
-        // (the contact circle of coincident spheres is taken as the smaller one's cross-section)
-        c.area = pp.cohesion <= 0.0 ? 0.0
-                 : dist2 > 0.0 ? contact_area_spheres(dist, ri, rj)
-                               : kPi * std::min(ri, rj) * std::min(ri, rj);
-        const Vec3 wj = p_.omega.col(j);
-        c.v_rel = vi - p_.v.col(j) - (c.arm_i * wi + c.arm_j * wj).cross(c.n);
-        c.w_rel = wi - wj;
-        // History is kept as seen from the particle with the lower id, so that a swap of owner
-        // between rebuilds (equal radii) reads it with the right sign.
-        const bool flip = idi > p_.id[j];
-        ContactHistory& h = pair_hist_[k];
-        if (flip) { h.shear = -h.shear; h.rolling = -h.rolling; }
-        const ContactOutput o = contact_force(c, pp, dt_, h);
-        PairSums& sj = sums[j - base];
-        force_i += o.force;
-        torque_i += o.torque_i;
-        sj.force -= o.force;
-        sj.torque += o.torque_j;
-        pair_capacity_[k] = o.rolling_capacity;
-        if (o.rolling_capacity > 0.0) {
-          // cdt: last step's couple (kept in the history, within the present capacity) acts
-          // first; pair_rolling corrects it (rolling_static.h)
-          h.rolling = cdt_within_capacity(h.rolling, o.rolling_capacity);
-          torque_i += h.rolling;
-          sj.torque -= h.rolling;
-          capacity_i += o.rolling_capacity;
-          sj.capacity += o.rolling_capacity;
-        }
-        if (flip) { h.shear = -h.shear; h.rolling = -h.rolling; }
+        continue;
       }
-      si.force = force_i;
-      si.torque = torque_i;
-      si.capacity = capacity_i;
+      pair_touch_[k] = 1;
+      const double dist = std::sqrt(dist2);
+      // Coincident centres have no normal: push them apart along x, the higher id towards +x,
+      // so that the pair separates the same way whichever of the two owns it.
+      const Vec3 n = dist2 > 0.0 ? Vec3(d * (1.0 / dist))
+                                 : Vec3((p_.id[i] > p_.id[j] ? 1.0 : -1.0) * Vec3::UnitX());
+      const double mi = p_.mass[i], mj = p_.mass[j];
+      // One division serves R* = ri rj / rs and m* = mi mj / (mi + mj).
+      const double inv = 1.0 / (rs * (mi + mj));
+      ContactInput c;
+      c.n = n;
+      c.overlap = rs - dist;
+      c.r_eff = ri * rj * (mi + mj) * inv;
+      c.m_eff = mi * mj * rs * inv;
+      c.arm_i = ri - 0.5 * c.overlap;
+      c.arm_j = rj - 0.5 * c.overlap;
+      const PairParams& pp = materials_.pair(p_.type[i], p_.type[j]);
+      // (the contact circle of coincident spheres is taken as the smaller one's cross-section)
+      c.area = pp.cohesion <= 0.0 ? 0.0
+               : dist2 > 0.0 ? contact_area_spheres(dist, ri, rj)
+                             : kPi * std::min(ri, rj) * std::min(ri, rj);
+      const Vec3 wi = p_.omega.col(i), wj = p_.omega.col(j);
+      c.v_rel = p_.v.col(i) - p_.v.col(j) - (c.arm_i * wi + c.arm_j * wj).cross(c.n);
+      c.w_rel = wi - wj;
+      // History is kept as seen from the particle with the lower id, so that a swap of owner
+      // between rebuilds (equal radii) reads it with the right sign.
+      const bool flip = p_.id[i] > p_.id[j];
+      ContactHistory& h = pair_hist_[k];
+      if (flip) { h.shear = -h.shear; h.rolling = -h.rolling; }
+      const ContactOutput o = contact_force(c, pp, dt_, h);
+      PairSums& si = sums[i - base];
+      PairSums& sj = sums[j - base];
+      si.force += o.force;
+      si.torque += o.torque_i;
+      sj.force -= o.force;
+      sj.torque += o.torque_j;
+      pair_capacity_[k] = o.rolling_capacity;
+      if (o.rolling_capacity > 0.0) {
+        // cdt: last step's couple (kept in the history, within the present capacity) acts
+        // first; pair_rolling corrects it (rolling_static.h)
+        h.rolling = cdt_within_capacity(h.rolling, o.rolling_capacity);
+        si.torque += h.rolling;
+        sj.torque -= h.rolling;
+        si.capacity += o.rolling_capacity;
+        sj.capacity += o.rolling_capacity;
+      }
+      if (flip) { h.shear = -h.shear; h.rolling = -h.rolling; }
     }
   }
 }
