@@ -5,7 +5,8 @@ leaves its results bit for bit as they were (same inputs, same thread count, sam
     PYTHONPATH=python python tools/dem_state_hash.py --threads 2
 
 Cases: a box of planes with cohesive cdt spheres and a sink; a rotating closed mesh drum with
-epsd2 spheres; a sphere sliding onto a translating plate. Each line: case, natoms, hash of
+epsd2 spheres; a sphere sliding onto a translating plate; cdt spheres poured onto a static
+meshed floor (a grid of triangles) with sinks below and beside it. Each line: case, natoms, hash of
 positions, velocities, angular velocities and ids (sorted by id), and of the sink masses.
 """
 from __future__ import annotations
@@ -88,11 +89,34 @@ def plate(threads: int) -> str:
         return digest(sim)
 
 
+def floor(threads: int) -> str:
+    m, a = 6, 0.06  # an m x m grid of squares, two triangles each, half side a
+    c = np.linspace(-a, a, m + 1)
+    v = np.array([[x, y, 0.0] for y in c for x in c])
+    tri = []
+    for j in range(m):
+        for i in range(m):
+            p0 = j * (m + 1) + i
+            tri += [[p0, p0 + 1, p0 + m + 2], [p0, p0 + m + 2, p0 + m + 1]]
+    mat = Material(young=5e6, poisson=0.3, density=700.0, restitution=0.4, friction=0.5,
+                   rolling_friction=0.3, rolling_model="cdt")
+    with Simulation(dt=2e-5, domain=((-0.1, -0.1, -0.05), (0.1, 0.1, 0.2)), threads=threads,
+                    skin=0.002) as sim:
+        t = sim.add_material(mat)
+        sim.add_mesh(v, np.array(tri), t)
+        sinks = [sim.add_sink((-0.1, -0.1, -0.05), (0.1, 0.1, -0.02)),
+                 sim.add_sink((-0.1, -0.1, -0.05), (-0.065, 0.1, 0.2))]
+        sim.insert_box((-0.04, -0.04, 0.01), (0.04, 0.04, 0.12), [0.004, 0.005], [0.5, 0.5],
+                       t, count=400, seed=7, v=(-0.5, 0.0, -0.5))
+        sim.step(8000)
+        return digest(sim, sinks)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--threads", type=int, default=1)
     a = ap.parse_args(argv)
-    for name, case in (("box", box), ("drum", drum), ("plate", plate)):
+    for name, case in (("box", box), ("drum", drum), ("plate", plate), ("floor", floor)):
         print(f"{name:<6} {case(a.threads)}", flush=True)
     return 0
 
