@@ -1,7 +1,9 @@
 // A particle's wall contacts: the triangles and planes within its reach are tested, the
 // contacts that double count a surface are dropped (wall_contacts.h), each contact finds its
 // history among last step's slots, and the contact law gives its force and torques.
+#include <algorithm>
 #include <cmath>
+#include <new>
 
 #include "simulation.h"
 
@@ -32,12 +34,16 @@ void match_wall_slots(const WallSlot* slots, const WallCandidate* cand, int nc, 
 int Simulation::wall_candidates(int i, WallCandidate* cand) const {
   const Vec3 x = p_.x.col(i);
   const double r = p_.radius[i];
+  const double reject2 = r * r * kBoxRejectMargin;
   int nc = 0;
   for (int e = wall_start_[i]; e < wall_start_[i + 1]; ++e) {
     const TriangleRef ref = tri_refs_[wall_items_[e]];
     const Mesh& m = meshes_[ref.mesh];
     const auto& t = m.triangles[ref.tri];
     const Vec3 a = m.vertices.col(t[0]), b = m.vertices.col(t[1]), c = m.vertices.col(t[2]);
+    // a box out of reach rules the triangle out without the closest point (most of a flat
+    // floor's triangles near a sphere resting on one)
+    if (triangle_box_distance2(x, a, b, c) > reject2) continue;
     const ClosestPoint cp = closest_point_on_triangle(x, a, b, c);
     const double d2 = (x - cp.point).squaredNorm();
     if (d2 >= r * r || d2 == 0.0 || nc >= kMaxWallCandidates) continue;
@@ -82,19 +88,26 @@ void Simulation::wall_contacts(int i, Vec3& force, Vec3& torque, CdtWallSums& ro
     }
     return;
   }
-  nc = reduce_wall_candidates(cand, nc);
+  // one candidate is kept as it is (reduce_wall_candidates would keep it), without the sort
+  if (nc > 1) nc = reduce_wall_candidates(cand, nc);
   int matched[kWallSlots];
   match_wall_slots(slots, cand, nc, matched);
 
-  WallSlot next[kWallSlots];
+  // This step's slots, built only as far as there are contacts (not all kWallSlots, each
+  // zeroed and copied, for the one contact most particles at a wall have).
+  union NextSlots {
+    WallSlot s[kWallSlots];
+    NextSlots() {}
+    ~NextSlots() {}
+  } next_slots;
+  WallSlot* next = next_slots.s;
   const Vec3 x = p_.x.col(i), v = p_.v.col(i), w = p_.omega.col(i);
   const double r = p_.radius[i];
   for (int k = 0; k < nc; ++k) {
     const WallCandidate& cw = cand[k];
     const Mesh& m = meshes_[cw.mesh];
-    next[k].mesh = cw.mesh;
-    next[k].tri = cw.tri;
-    next[k].history = matched[k] >= 0 ? slots[matched[k]].history : ContactHistory{};
+    new (&next[k]) WallSlot{cw.mesh, cw.tri,
+                            matched[k] >= 0 ? slots[matched[k]].history : ContactHistory{}};
     ContactInput c;
     c.n = (x - cw.point) / cw.dist;
     c.overlap = r - cw.dist;
@@ -118,7 +131,10 @@ void Simulation::wall_contacts(int i, Vec3& force, Vec3& torque, CdtWallSums& ro
     rolling.capacity += out.rolling_capacity;
     rolling.w_ref += out.rolling_capacity * w_wall;
   }
-  for (int s = 0; s < kWallSlots; ++s) slots[s] = s < nc ? next[s] : WallSlot{};
+  for (int s = 0; s < nc; ++s) slots[s] = next[s];
+  // a slot with no mesh is empty already (slots are only ever written whole)
+  for (int s = nc; s < kWallSlots; ++s)
+    if (slots[s].mesh != -1) slots[s] = WallSlot{};
   wall_in_use_[i] = 1;
 }
 
