@@ -8,7 +8,7 @@ random ones whose PSDs are held out from training (:func:`random_scenarios`).
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field, fields
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -159,27 +159,54 @@ def _mark_cycle(trace: EpisodeTrace, states: list, two_action: bool) -> None:
     trace.cycle_start = rev.start
 
 
-def run_greedy(model: ActorCritic, env, scenario: Scenario, measure_start: bool = True) -> EpisodeTrace:
-    """Play one greedy episode of ``scenario`` in ``env`` (a BucketElevatorEnv, possibly
-    wrapped); the start state is measured too when ``measure_start`` (for Figs. 23/25)."""
+StopRule = Callable[[EpisodeTrace, list, list, bool, bool], bool]
+"""``stop(trace, states, successes, terminated, truncated)``: after each step, True ends the
+episode (having set ``trace.success`` and any cycle); ``states`` are the (speed, infeed) pairs
+visited, ``successes`` whether each was feasible (both from the start state when measured)."""
+
+
+def play_greedy(model: ActorCritic, env, scenario: Scenario, stop: StopRule, options: dict | None = None,
+                measure_start: bool = True) -> EpisodeTrace:
+    """The greedy loop of both modes: reset ``env`` to ``scenario`` (``options`` added to the
+    reset's), measure the start state when ``measure_start``, then take the most probable action
+    until ``stop`` ends the episode."""
     base = env.unwrapped
-    obs, info = env.reset(options={"context": scenario.context, "speed": scenario.start_speed})
+    obs, info = env.reset(options={"context": scenario.context, "speed": scenario.start_speed,
+                                   **(options or {})})
     trace = EpisodeTrace(scenario)
-    states = [_state(base)]
+    states, successes = [_state(base)], []
     if measure_start:
-        _add(trace, base.outcome(info["speed"]), float("nan"))
+        start = base.outcome(info["speed"])
+        _add(trace, start, float("nan"))
         trace.infeed_rates.append(states[-1][1])
+        successes.append(start.success)
     while True:
         action = model.greedy(obs)
         obs, reward, terminated, truncated, info = env.step(action)
         trace.actions.append(action)
         _add(trace, base.last, float(reward))
         states.append(_state(base))
+        successes.append(base.last.success)
         trace.infeed_rates.append(states[-1][1])
-        if terminated or truncated:
-            trace.success = bool(terminated)
-            _mark_cycle(trace, states, two_action=False)
+        if stop(trace, states, successes, terminated, truncated):
             return trace
+
+
+def _at_episode_end(trace: EpisodeTrace, states: list, successes: list, terminated: bool,
+                    truncated: bool) -> bool:
+    """The article's episode: success is reaching +2 (terminated); a truncated episode that
+    revisited a failing state is named as a cycle."""
+    if terminated or truncated:
+        trace.success = bool(terminated)
+        _mark_cycle(trace, states, two_action=False)
+        return True
+    return False
+
+
+def run_greedy(model: ActorCritic, env, scenario: Scenario, measure_start: bool = True) -> EpisodeTrace:
+    """Play one greedy episode of ``scenario`` in ``env`` (a BucketElevatorEnv, possibly
+    wrapped); the start state is measured too when ``measure_start`` (for Figs. 23/25)."""
+    return play_greedy(model, env, scenario, _at_episode_end, measure_start=measure_start)
 
 
 def evaluate(model: ActorCritic, env, scenarios: Sequence[Scenario]) -> list[EpisodeTrace]:

@@ -20,43 +20,33 @@ import numpy as np
 
 from afrlift.control.baselines_2d import Search2DResult, Sweep2DResult
 from afrlift.control.cycles import first_revisit
-from afrlift.control.evaluate import EpisodeTrace, Scenario, _add, _state
+from afrlift.control.evaluate import EpisodeTrace, Scenario, play_greedy
+
+
+def _settled(trace: EpisodeTrace, states: list, successes: list, terminated: bool,
+             truncated: bool) -> bool:
+    """The two-action episode's end: the first revisit (a feasible hold = success, else a
+    cycle), else the end of the episode (success when its last state is feasible)."""
+    rev = first_revisit(states)
+    if rev is not None:
+        trace.success = rev.period == 1 and successes[rev.start]
+        if not trace.success:
+            trace.cycle, trace.cycle_start = list(rev.states), rev.start
+        return True
+    if terminated or truncated:
+        trace.success = bool(successes[-1])
+        return True
+    return False
 
 
 def run_greedy_2d(model, env, scenario: Scenario, start_infeed_rate: float | None = None) -> EpisodeTrace:
     """Play ``scenario`` greedily in a two-action env (start infeed: the scenario context's,
     or ``start_infeed_rate``) until it settles, cycles or is truncated."""
-    base = env.unwrapped
-    if not base.config.two_action:
+    if not env.unwrapped.config.two_action:
         raise ValueError("run_greedy_2d needs an env in the two-action mode "
                          "(EnvConfig.infeed_actions non-empty); use run_greedy otherwise")
-    opts = {"context": scenario.context, "speed": scenario.start_speed}
-    if start_infeed_rate is not None:
-        opts["infeed_rate"] = start_infeed_rate
-    obs, info = env.reset(options=opts)
-    trace = EpisodeTrace(scenario)
-    states = [_state(base)]
-    start = base.outcome(base.speed)
-    successes = [start.success]
-    _add(trace, start, float("nan"))
-    trace.infeed_rates.append(states[-1][1])
-    while True:
-        action = model.greedy(obs)
-        obs, reward, terminated, truncated, info = env.step(action)
-        trace.actions.append(action)
-        _add(trace, base.last, float(reward))
-        states.append(_state(base))
-        successes.append(base.last.success)
-        trace.infeed_rates.append(states[-1][1])
-        rev = first_revisit(states)
-        if rev is not None:
-            trace.success = rev.period == 1 and successes[rev.start]
-            if not trace.success:
-                trace.cycle, trace.cycle_start = list(rev.states), rev.start
-            return trace
-        if terminated or truncated:
-            trace.success = bool(successes[-1])
-            return trace
+    opts = {} if start_infeed_rate is None else {"infeed_rate": start_infeed_rate}
+    return play_greedy(model, env, scenario, _settled, options=opts)
 
 
 def comparison_rows_2d(traces: Sequence[EpisodeTrace], sweeps: Sequence[Sweep2DResult],

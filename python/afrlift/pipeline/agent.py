@@ -109,12 +109,12 @@ def run(inputs: AgentInputs, config: AgentConfig, cache: Cache) -> AgentResult:
     budget = [a3c.episodes_per_process] * a3c.processes
     summary = read_or_missing(summary_path, read_json, "A3C summary")
     model_ok = read_or_missing(run_dir / "model.pt", lambda q: load_model(
-        q, hidden=a3c.hidden, n_actions=len(config.env.actions)), "A3C model") is not None
+        q, hidden=a3c.hidden, n_actions=config.env.n_actions), "A3C model") is not None
     cached = summary is not None and summary.get("episodes_done") == budget and model_ok
     if not cached:
         cfg = dataclasses.replace(a3c, run_name=a3c.run_name or f"{inputs.experiment}-{key}")
         log.info("a3c %s: %d processes x %d episodes", key, cfg.processes, cfg.episodes_per_process)
-        A3CTrainer(cfg, factory, run_dir, n_actions=len(config.env.actions)).train(resume=True)
+        A3CTrainer(cfg, factory, run_dir, n_actions=config.env.n_actions).train(resume=True)
     summary = read_json(summary_path)
     out = AgentResult(key=key, dir=str(run_dir), cached=cached, summary=summary,
                       masks_key=inputs.masks.key, masks_precomputed=n_masks,

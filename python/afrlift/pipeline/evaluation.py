@@ -96,6 +96,9 @@ def _agreement(inputs: EvaluationInputs, reward: RewardConfig) -> Optional[dict]
 
 
 def run(inputs: EvaluationInputs, config: EvaluationSettings, cache: Cache) -> EvaluationResult:
+    if config.env.two_action:   # belt speed x infeed rate: the 2-D baselines beside the agent
+        from afrlift.pipeline.evaluation_2d import run_2d
+        return run_2d(inputs, config)
     from afrlift.control import EnvFactory
     from afrlift.control.a3c import load_model
     from afrlift.control.baselines import brute_force_sweep, golden_section_search

@@ -23,7 +23,7 @@ from afrlift._parent_watch import watch_parent
 from afrlift.elevator import MeasurementRequest, OutcomeStore, RunRecord
 from afrlift.pipeline.cache import Cache
 from afrlift.pipeline.configs import FillConfig
-from afrlift.pipeline.plan import Plan, baseline_grid, measure, sweep_context, train_states
+from afrlift.pipeline.plan import Plan, measure, sweep_context, sweep_states, train_states
 from afrlift.pipeline.progress import bar
 from afrlift.pipeline.results import StageResult
 
@@ -132,7 +132,7 @@ def inputs_for(plan: Plan, done: dict) -> tuple[FillInputs, FillConfig]:
         states += train_states(plan)
     if plan.fill.eval_sweeps and "evaluate" in later:
         for s in plan.scenarios:
-            states += [(s.context, float(v)) for v in baseline_grid(plan, s.context)]
+            states += sweep_states(plan, s.context)
     if "sweep" in plan.stages:
         states += [(sweep_context(plan), float(v)) for v in plan.sweep.speeds]
     m = measure(plan)

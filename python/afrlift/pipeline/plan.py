@@ -8,6 +8,7 @@ dataset, which speeds a baseline sweeps, how frames are rendered and which masks
 """
 from __future__ import annotations
 
+import dataclasses
 import pathlib
 from dataclasses import dataclass, field
 from typing import Any
@@ -184,18 +185,35 @@ def sweep_context(plan: Plan) -> ElevatorContext:
                            plan.infeed.value if plan.infeed.unit == "m/s" else 0.5)
 
 
+def at_infeed_rates(plan: Plan, states) -> list[tuple[ElevatorContext, float]]:
+    """``states`` as they are in the single-action mode; in the two-action mode
+    (``rl.env.infeed_actions`` set) each (context, speed) at every rate of the env's infeed grid."""
+    states = list(states)
+    if not plan.env.two_action:
+        return states
+    rates = [float(r) for r in plan.env.infeed_grid()]
+    return [(dataclasses.replace(c, infeed_rate=r), v) for c, v in states for r in rates]
+
+
+def sweep_states(plan: Plan, context: ElevatorContext) -> list[tuple[ElevatorContext, float]]:
+    """The brute-force sweep's states of one scenario: its speeds (x the infeed grid in the
+    two-action mode)."""
+    return at_infeed_rates(plan, [(context, float(v)) for v in baseline_grid(plan, context)])
+
+
 def train_states(plan: Plan) -> list[tuple[ElevatorContext, float]]:
-    """The (context, speed) states whose records feed the dataset: every grid speed of the
-    discrete training contexts, else of ``fill.sampled_contexts`` drawn contexts, else the
-    evaluation scenarios' sweep grids."""
+    """The (context, speed) states whose records feed the dataset: every grid speed (x every
+    infeed rate in the two-action mode) of the discrete training contexts, else of
+    ``fill.sampled_contexts`` drawn contexts, else the evaluation scenarios' sweep grids."""
     if plan.training_contexts:
-        return [(c, float(v)) for c in plan.training_contexts for v in plan.env.grid()]
+        return at_infeed_rates(plan, [(c, float(v)) for c in plan.training_contexts
+                                      for v in plan.env.grid()])
     k = plan.fill.sampled_contexts
     if k:
         rng = np.random.default_rng([plan.seed, 11])
         ctxs = list(dict.fromkeys(plan.contexts.sample(rng) for _ in range(k)))
-        return [(c, float(v)) for c in ctxs for v in plan.env.grid()]
-    return [(s.context, float(v)) for s in plan.scenarios for v in baseline_grid(plan, s.context)]
+        return at_infeed_rates(plan, [(c, float(v)) for c in ctxs for v in plan.env.grid()])
+    return [st for s in plan.scenarios for st in sweep_states(plan, s.context)]
 
 
 def render_spec(plan: Plan, style: str = "training", shifted_bank: bool = False,

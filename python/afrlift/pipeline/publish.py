@@ -32,6 +32,9 @@ def _agent(res, plan: Plan, done: dict, out: pathlib.Path) -> list[str]:
 
 def _evaluation(res, plan: Plan, done: dict, out: pathlib.Path) -> list[str]:
     from afrlift.control import plots
+    if plan.env.two_action:
+        from afrlift.pipeline.report_2d import publish_2d
+        return publish_2d(res, plan, out)
     ev_dir = out / "evaluation"
     ev_dir.mkdir(exist_ok=True)
     write_json(ev_dir / "traces.json", res.traces)

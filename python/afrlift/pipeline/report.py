@@ -37,6 +37,8 @@ FIGURE_CAPTIONS = {
     "fig22": "Fig. 22: policy and value loss", "fig23": "Fig. 23: wood evaluation trace",
     "fig24": "Fig. 24: wood evaluation snapshots (reward window green, red region red)",
     "fig25": "Fig. 25: paper evaluation trace", "fig26": "Fig. 26: paper evaluation snapshots",
+    "front": "Outlet share against delivered mass flow over the 2-D sweep grid, with the "
+             "agent's end point and its path over speed x infeed",
     "figA1": "Fig. A1: Appendix A speed sweep (wood)", "figA2": "Fig. A2: Appendix A speed sweep (paper)",
 }
 
@@ -179,6 +181,9 @@ def _table4(ev) -> str:
 
 
 def _evaluation(plan: Plan, ev, results: dict) -> str:
+    if plan.env.two_action:     # belt speed x infeed rate: its own section
+        from afrlift.pipeline.report_2d import evaluation_section_2d
+        return evaluation_section_2d(plan, ev, _table)
     m, cols = ev.metrics, COMPARISON_COLUMNS
     parts = ["<h2>Evaluation</h2>", _table4(ev),
              _table(list(cols), [[r.get(k, "") for k in cols] for r in ev.rows],

@@ -1,0 +1,48 @@
+# @package _global_
+# Belt speed and infeed rate (the article's Section 5 outlook): the agent changes both, five
+# speed steps x {-0.25, 0, +0.25} m/s of infeed over 0.5-1.0 m/s (the article's 0.5 m/s feed
+# up to twice it), and is paid for the mass it delivers into the chute while m_o >= 0.95 m_i
+# (reward.throughput_weight). It trains on three PSDs of each material over the whole speed x
+# infeed grid, and plays Table 4's cases and 20 seeded random scenarios (PSDs held out from
+# training, starting at the 0.5 m/s feed) beside a 2-D brute-force sweep and a 2-D pattern
+# search over the same grid (docs/control.md, "Belt speed and infeed rate").
+#   python -m orchestrator +experiment=infeed
+experiment_name: infeed
+defaults:
+  - override /psd: uniform
+# The reward sees the compositor's ground-truth masks and no segmenter is trained: a feasible
+# state's reward (+2 + the throughput term) comes from the record's masses alone, the masks
+# shape only the infeasible branches, and the segmenter is the subject of experiments wood and
+# paper. That keeps the experiment to the fill, A3C and the evaluation.
+stages: [fill, a3c, evaluate, report]
+vision:
+  mask_source: truth
+reward:
+  throughput_weight: 1.0
+  speed_min: 0.8
+rl:
+  env:
+    # 0.8-2.0 m/s on a 0.3 m/s grid (0.8, 1.1, 1.4, 1.7, 2.0) x 3 infeed rates: 15 states per
+    # context, so the fill is 6 training contexts x 15 + 22 scenario sweeps x 15 = 420 records,
+    # and the agent moves on the sweep's own grid (every state it can reach, the sweep scores).
+    # 0.5 m/s (gravity discharge, where the material falls back) is left out: its full buckets
+    # are the costliest records of the range.
+    speed_min: 0.8
+    speed_grid: 0.3
+    actions: [-0.6, -0.3, 0.0, 0.3, 0.6]
+    infeed_actions: [-0.25, 0.0, 0.25]
+    infeed_rate_min: 0.5
+    infeed_rate_max: 1.0
+    infeed_rate_grid: 0.25
+    end_at_success: false
+  contexts:
+    materials: [wood, paper]
+    # three of experiment control's training PSDs (coarse, fine, fine-heavy without coarse)
+    psds: [[0.6, 0.2, 0.2], [0.1, 0.2, 0.7], [0.0, 0.45, 0.55]]
+    min_distance: 0.1
+  a3c: {episodes_per_process: 1000, max_grad_norm: 1.0}
+evaluation:
+  table4: true
+  random_scenarios: 20
+  sweep_step: 0.3
+  random_sweep_step: 0.3
