@@ -35,6 +35,9 @@ rl:
     infeed_rate_max: 1.0
     infeed_rate_grid: 0.25
     end_at_success: false
+    # a setpoint change costs 0.1 (against >= 2 for any feasible step, and the throughput
+    # term q in [0, 1]): holding the best feasible point pays more than circling among them
+    change_cost: 0.1
   contexts:
     materials: [wood, paper]
     # three of experiment control's training PSDs (coarse, fine, fine-heavy without coarse)

@@ -79,3 +79,17 @@ def test_bad_infeed_settings_raise_value_errors_naming_them():
     with pytest.raises(ValueError, match="end_at_success"):
         EnvConfig(end_at_success="no")
     assert np.isclose(TWO.snap_infeed(0.6), 0.5) and TWO.snap_infeed(3.0) == 1.0
+
+
+def test_change_cost_is_taken_off_a_step_that_changes_the_setpoint_only():
+    env = make(EnvConfig(infeed_actions=(-0.25, 0.0, 0.25), end_at_success=False, change_cost=0.1,
+                         reward=RewardConfig(throughput_weight=1.0)))
+    env.reset(options={"context": WOOD, "speed": 1.0, "infeed_rate": 1.0})
+    _, r_move, *_, info = env.step(10)                  # +0.1 m/s, hold infeed: 1.1 m/s
+    assert r_move == pytest.approx(env.last.reward - 0.1)
+    _, r_hold, *_ = env.step(7)                         # hold, hold: the same state, full pay
+    assert r_hold == pytest.approx(env.last.reward) and r_hold == pytest.approx(r_move + 0.1)
+    _, r_clip, *_ = env.step(8)                         # +0.25 infeed, clipped at 1.0: no change
+    assert env.context.infeed_rate == 1.0 and r_clip == pytest.approx(r_hold)
+    with pytest.raises(ValueError, match="change_cost"):
+        EnvConfig(change_cost=-0.1)

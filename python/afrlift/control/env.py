@@ -63,6 +63,8 @@ from ``start_infeed_rates`` (the infeed grid when None) unless ``options`` pins 
 ``infeed_rate``. With ``end_at_success`` False (the two-action experiments) an episode runs
 ``max_steps`` steps: the agent is paid every step, so it learns to move to the best feasible
 state and hold there. ``info`` then carries ``infeed_rate`` and ``mass_flow`` [kg/s] too.
+``change_cost`` is taken off the reward of a step that changes the speed or the rate, so that
+holding the best state pays more than circling among feasible ones.
 """
 from __future__ import annotations
 
@@ -116,6 +118,11 @@ class EnvConfig:
     """Start infeed rates drawn at reset [m/s] (two-action mode); None: the infeed grid."""
     end_at_success: bool = True
     """End the episode at the first success (the article's); False: run max_steps steps."""
+    change_cost: float = 0.0
+    """Reward taken off a step that changes the belt speed or the infeed rate (0: the
+    article's). With ``end_at_success`` False every feasible state pays each step, so without it
+    a policy may circle among feasible states as well as hold one; a setpoint change costs the
+    plant a transient, and this cost makes holding the best point the best return."""
 
     def __post_init__(self) -> None:
         acts = tuple(float(a) for a in self.actions)
@@ -173,6 +180,9 @@ class EnvConfig:
             object.__setattr__(self, "start_infeed_rates", rs)
         if not isinstance(self.end_at_success, bool):
             raise ValueError(f"EnvConfig.end_at_success = {self.end_at_success!r} must be true or false")
+        if not (isinstance(self.change_cost, (int, float)) and not isinstance(self.change_cost, bool)
+                and math.isfinite(self.change_cost) and 0.0 <= self.change_cost <= 10.0):
+            raise ValueError(f"EnvConfig.change_cost = {self.change_cost!r} must be a number in [0, 10]")
 
     @property
     def two_action(self) -> bool:
@@ -302,6 +312,7 @@ class BucketElevatorEnv(gym.Env):
             raise ValueError(f"action = {action!r} is outside the action space "
                              f"{{0..{self.action_space.n - 1}}}")
         d_speed, d_infeed = self.config.decode(int(action))
+        before = (self.speed, self.context.infeed_rate)
         self.speed = self.config.snap(self.speed + d_speed)
         if d_infeed:
             rate = self.config.snap_infeed(self.context.infeed_rate + d_infeed)
@@ -310,7 +321,9 @@ class BucketElevatorEnv(gym.Env):
         self.steps += 1
         terminated = self.last.success and self.config.end_at_success
         truncated = (not terminated) and self.steps >= self.config.max_steps
-        return self._get_obs(), float(self.last.reward), terminated, truncated, self._get_info()
+        moved = (self.speed, self.context.infeed_rate) != before
+        reward = float(self.last.reward) - (self.config.change_cost if moved else 0.0)
+        return self._get_obs(), reward, terminated, truncated, self._get_info()
 
     def outcome(self, speed: float) -> StepOutcome:
         """The scored outcome of the current context at ``speed`` (cached; no env step)."""
