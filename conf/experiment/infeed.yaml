@@ -18,7 +18,9 @@ stages: [fill, a3c, evaluate, report]
 vision:
   mask_source: truth
 reward:
-  throughput_weight: 1.0
+  # the throughput term pays up to 3 a step beside the +2 of feasibility, so that a higher
+  # feasible feed is worth clearly more than holding a feasible 0.5 m/s feed
+  throughput_weight: 3.0
   speed_min: 0.8
 rl:
   env:
@@ -43,7 +45,10 @@ rl:
     # three of experiment control's training PSDs (coarse, fine, fine-heavy without coarse)
     psds: [[0.6, 0.2, 0.2], [0.1, 0.2, 0.7], [0.0, 0.45, 0.55]]
     min_distance: 0.1
-  a3c: {episodes_per_process: 1000, max_grad_norm: 1.0}
+  # 15 actions and 25 paid steps an episode: the 1-D experiments' entropy bonus (0.3) keeps
+  # this policy near uniform; 0.03, and 2 x 20 000 episodes (1e6 steps, all served from the
+  # store), until the return levels off
+  a3c: {episodes_per_process: 20000, entropy_coef: 0.03, max_grad_norm: 1.0}
 evaluation:
   table4: true
   random_scenarios: 20
