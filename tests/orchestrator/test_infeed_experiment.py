@@ -7,7 +7,6 @@ import csv
 import json
 import math
 
-import pytest
 from omegaconf import OmegaConf
 
 from afrlift.pipeline import fill
@@ -42,7 +41,6 @@ def test_infeed_plan_fills_every_speed_x_infeed_of_training_and_sweeps(tmp_path)
     assert len({r.key() for r in requests}) == 6 * 15 + 22 * 15 == 420
 
 
-@pytest.mark.slow   # 6 records simulated, 2 spawned A3C workers: minutes on shared cores
 def test_infeed_experiment_end_to_end_writes_mass_flows_and_the_front(cache_dir, tmp_path):
     cfg = compose_cfg(["+experiment=infeed", *INFEED_TINY], cache_dir)
     metric = run(cfg, out_dir=tmp_path, base_dir=ROOT)
