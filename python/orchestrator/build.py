@@ -7,6 +7,8 @@ allowed range, before any stage has started.
 """
 from __future__ import annotations
 
+import dataclasses
+
 import logging
 import pathlib
 
@@ -58,15 +60,19 @@ def _photos_exist(data: DatasetConfig, base: pathlib.Path) -> None:
                               f"allowed: an existing folder of photos")
 
 
-def _baseline_installed(plan: Plan) -> None:
-    """The DQN baseline asked for (``evaluation.dqn_steps`` > 0) needs Stable-Baselines3: said at
-    start-up rather than after the fill and the training, so a run never comes back without the
-    comparison it was configured to make."""
+def _without_missing_baseline(plan: Plan) -> Plan:
+    """The DQN baseline (``evaluation.dqn_steps`` > 0) needs the optional Stable-Baselines3. Where
+    it is not installed the run goes on without the baseline, said at start-up with the command
+    that adds it: the main job works from a plain install, and the user learns before the fill
+    that the comparison will be missing."""
     import importlib.util
     if plan.evaluation.dqn_steps > 0 and importlib.util.find_spec("stable_baselines3") is None:
-        raise ConfigError(f"config 'evaluation.dqn_steps' = {plan.evaluation.dqn_steps} asks for the "
-                          f"DQN baseline, which needs Stable-Baselines3 (not installed): "
-                          f"pip install 'afrlift[sb3]', or set evaluation.dqn_steps=0 to run without it")
+        log.warning("config 'evaluation.dqn_steps' = %d asks for the DQN baseline, which needs "
+                    "Stable-Baselines3 (not installed): running without it; pip install "
+                    "'afrlift[sb3]' adds it (evaluation.dqn_steps=0 silences this)",
+                    plan.evaluation.dqn_steps)
+        return dataclasses.replace(plan, evaluation=dataclasses.replace(plan.evaluation, dqn_steps=0))
+    return plan
 
 
 def build_plan(c: dict, base_dir: str | pathlib.Path = ".") -> Plan:
@@ -97,7 +103,7 @@ def build_plan(c: dict, base_dir: str | pathlib.Path = ".") -> Plan:
                  evaluation=_make("evaluation", from_mapping, EvaluationConfig, c["evaluation"]),
                  sweep=_make("sweep", from_mapping, SweepConfig, c["sweep"]),
                  cache_dir=path(c["paths"]["cache_dir"]), store_dir=path(c["paths"]["store_dir"]))
-    _baseline_installed(plan)
+    plan = _without_missing_baseline(plan)
     # every request the stages will make can be built (slice width vs radii, speeds)
     m, cx = measure(plan), plan.rl_contexts
     for name in cx.materials:

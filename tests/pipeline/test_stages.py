@@ -5,6 +5,7 @@ from __future__ import annotations
 import ast
 import dataclasses
 import pathlib
+import re
 
 import numpy as np
 import pytest
@@ -154,13 +155,17 @@ def test_a_rejected_value_names_owner_key_value_and_range():
     assert np.isnan(fill.FillResult(1, 1, 0, 0.0, float("nan")).record_wall_s_mean)
 
 
-def test_the_dqn_baseline_without_stable_baselines3_stops_at_start_up_naming_the_extra(tmp_path, monkeypatch):
+def test_the_dqn_baseline_without_stable_baselines3_is_left_out_naming_the_extra(tmp_path, monkeypatch, caplog):
     import importlib.util
+    import logging
 
-    from orchestrator.build import ConfigError
     real = importlib.util.find_spec
     monkeypatch.setattr(importlib.util, "find_spec",
                         lambda name, *a: None if name == "stable_baselines3" else real(name, *a))
-    with pytest.raises(ConfigError, match=r"evaluation.dqn_steps' = 600 .*pip install 'afrlift\[sb3\]'"):
-        plan_of(["+experiment=wood", *TINY], tmp_path)
-    assert plan_of(["+experiment=wood", *TINY, "evaluation.dqn_steps=0"], tmp_path).evaluation.dqn_steps == 0
+    with caplog.at_level(logging.WARNING):
+        plan = plan_of(["+experiment=wood", *TINY], tmp_path)
+    assert plan.evaluation.dqn_steps == 0
+    assert "dqn" not in afrlift.pipeline.stages.to_run(plan)
+    assert re.search(r"evaluation.dqn_steps' = 600 .*pip install 'afrlift\[sb3\]'", caplog.text)
+    monkeypatch.setattr(importlib.util, "find_spec", real)
+    assert plan_of(["+experiment=wood", *TINY], tmp_path).evaluation.dqn_steps == 600
