@@ -57,7 +57,7 @@ def test_dead_worker_is_reported_and_replaced(tmp_path):
     run = tmp_path / "run"
     fac = CrashOnceFactory(factory(), str(tmp_path / "crashed"), after=3)
     s = A3CTrainer(A3CConfig(episodes_per_process=4, seed=0, **FAST), fac, run).train()
-    assert s["worker_deaths"] == 1 and s["deaths_this_session"][0]["exitcode"] == 3
+    assert s["worker_deaths"] == 1 and s["deaths_since_start"][0]["exitcode"] == 3
     assert s["episodes_done"] == [4, 4]
     events = [json.loads(line)["event"] for line in (run / "events.jsonl").read_text().splitlines()]
     assert "worker_died" in events and "worker_replaced" in events

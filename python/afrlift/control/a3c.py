@@ -113,27 +113,27 @@ class A3CTrainer:
     def _train(self, resume: bool) -> dict:
         cfg = self.config
         pr = self._restore(resume)
-        session = _Session(self, pr)
+        supervisor = _Supervisor(self, pr)
         write_json(self.run_dir / "config.json",
-                   {"run_name": session.run_name, "a3c": cfg.to_dict(),
-                    "resumed": bool(resume and session.done_at_start != [0] * cfg.processes),
+                   {"run_name": supervisor.run_name, "a3c": cfg.to_dict(),
+                    "resumed": bool(resume and supervisor.done_at_start != [0] * cfg.processes),
                     "env_factory": repr(self.env_factory)})
-        session.event("start", run_name=session.run_name, episodes_done=session.done_at_start)
+        supervisor.event("start", run_name=supervisor.run_name, episodes_done=supervisor.done_at_start)
         try:
-            session.supervise()
+            supervisor.supervise()
         finally:
-            session.close()
+            supervisor.close()
         with atomic_path(self.run_dir / "model.pt") as tmp:
             torch.save(self.model.state_dict(), tmp)
-        summary = {"run_name": session.run_name, "episodes": session.global_episodes,
-                   "env_steps": session.global_steps, "optimizer_steps": self.optimizer.steps,
-                   "distinct_states": len(session.states),
-                   "wall_s_this_session": time.perf_counter() - session.t_start,
-                   "worker_deaths": session.deaths_before + len(session.deaths),
-                   "deaths_this_session": session.deaths,
-                   "episodes_done": [int(v) for v in session.counter]}
-        session.event("end", **{k: v for k, v in summary.items() if k != "deaths_this_session"})
-        session.events.close()
+        summary = {"run_name": supervisor.run_name, "episodes": supervisor.global_episodes,
+                   "env_steps": supervisor.global_steps, "optimizer_steps": self.optimizer.steps,
+                   "distinct_states": len(supervisor.states),
+                   "wall_s_since_start": time.perf_counter() - supervisor.t_start,
+                   "worker_deaths": supervisor.deaths_before + len(supervisor.deaths),
+                   "deaths_since_start": supervisor.deaths,
+                   "episodes_done": [int(v) for v in supervisor.counter]}
+        supervisor.event("end", **{k: v for k, v in summary.items() if k != "deaths_since_start"})
+        supervisor.events.close()
         write_json(self.run_dir / "summary.json", summary)
         return summary
 
@@ -148,8 +148,8 @@ RECENT_EPISODES = 20
 """Episodes over which the progress bar and the TensorBoard scalars average success and return."""
 
 
-class _Session:
-    """The parent's side of one training session: starts the workers, drains their rows into the
+class _Supervisor:
+    """The parent's side of one training supervisor: starts the workers, drains their rows into the
     logs (and the progress bar and TensorBoard scalars), replaces dead workers and takes the
     checkpoints. ``pr``: the checkpoint's progress, None for a fresh start."""
 
