@@ -23,6 +23,8 @@ template: |
     paper          the same for paper waste
     control        the controller study: trained on five PSDs per material, played on
                    Table 4 and on random scenarios against a brute-force sweep
+    infeed         belt speed and infeed rate together: a two-action agent beside a 2-D
+                   sweep and a pattern search, scored on delivered mass flow [kg/s]
     sweep          speed sweeps of the outcome store (Appendix A): stages fill, sweep, report
     reward_sweep   reward constants over the stored records, run with -m
     monitor        a camera's video (monitor.input, monitor.checkpoint, monitor.window_corners)
