@@ -1,6 +1,7 @@
-"""Benchmark cases shared by the DEM tools (tools/compare_liggghts.py, tools/bench_dem.py).
+"""Benchmark cases shared by the DEM tools (tools/bench_dem.py, and the box of
+tools/liggghts_cases/box.py that tools/compare_liggghts.py and tools/dem_profile_case.py run).
 
-Not a command line: the tools import it from their own folder, so both time exactly the same
+Not a command line: the tools import it from their own folder, so all time exactly the same
 start state."""
 from __future__ import annotations
 

@@ -24,43 +24,45 @@ import numpy as np
 
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "python"))
-sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(HERE))  # liggghts_cases and dem_cases, the cases the DEM tools share
 
-import compare_liggghts as cl  # noqa: E402
 from afrlift.dem import Simulation  # noqa: E402
+from dem_cases import BOX_RADIUS, box_state  # noqa: E402
+from liggghts_cases.common import GRAVITY, Mat  # noqa: E402
+from liggghts_cases.heap import HEAP_RADIUS, heap_batches, heap_setup, plate_mesh  # noqa: E402
 
 
 def box(sim_steps, n: int) -> None:
-    mat = cl.Mat()
-    width, x, v = cl.box_state(n, 1)
+    mat = Mat()
+    width, x, v = box_state(n, 1)
     lo, hi = (-0.01, -0.01, -0.01), (width + 0.01, width + 0.01, x[:, 2].max() + 0.1)
-    with Simulation(dt=5e-5, gravity=(0, 0, -cl.GRAVITY), domain=(lo, hi), threads=1,
-                    skin=0.5 * cl.BOX_RADIUS) as sim:
+    with Simulation(dt=5e-5, gravity=(0, 0, -GRAVITY), domain=(lo, hi), threads=1,
+                    skin=0.5 * BOX_RADIUS) as sim:
         t = sim.add_material(mat.ours())
         for p, normal in (((0, 0, 0), (1, 0, 0)), ((width, 0, 0), (-1, 0, 0)), ((0, 0, 0), (0, 1, 0)),
                           ((0, width, 0), (0, -1, 0)), ((0, 0, 0), (0, 0, 1))):
             sim.add_plane(p, normal, t)
-        sim.add_particles(x, radius=cl.BOX_RADIUS, material=t, v=v)
+        sim.add_particles(x, radius=BOX_RADIUS, material=t, v=v)
         sim_steps(sim)
 
 
 def heap(sim_steps, mu_r: float) -> None:
-    s = cl.heap_setup(True)
-    v, t = cl.plate_mesh(s)
+    s = heap_setup(True)
+    v, t = plate_mesh(s)
     span = s.half_width + 0.1
     lo, hi = (-span, -span, -0.08), (span, span, s.release + 0.1)
-    with Simulation(dt=s.dt, gravity=(0, 0, -cl.GRAVITY), domain=(lo, hi), threads=1,
-                    skin=0.5 * cl.HEAP_RADIUS) as sim:
-        typ = sim.add_material(cl.Mat(rolling_friction=mu_r).ours())
+    with Simulation(dt=s.dt, gravity=(0, 0, -GRAVITY), domain=(lo, hi), threads=1,
+                    skin=0.5 * HEAP_RADIUS) as sim:
+        typ = sim.add_material(Mat(rolling_friction=mu_r).ours())
         sim.add_mesh(v, t, typ)
-        w = 0.01  # the sinks of compare_liggghts.run_heap_ours
+        w = 0.01  # the sinks of liggghts_cases.heap.run_heap_ours
         sim.add_sink((lo[0], lo[1], lo[2]), (hi[0], hi[1], -0.05))
         sim.add_sink((lo[0], lo[1], lo[2]), (lo[0] + w, hi[1], hi[2]))
         sim.add_sink((hi[0] - w, lo[1], lo[2]), (hi[0], hi[1], hi[2]))
         sim.add_sink((lo[0], lo[1], lo[2]), (hi[0], lo[1] + w, hi[2]))
         sim.add_sink((lo[0], hi[1] - w, lo[2]), (hi[0], hi[1], hi[2]))
-        for b in cl.heap_batches(s, 7):
-            sim.add_particles(b, radius=cl.HEAP_RADIUS, material=typ,
+        for b in heap_batches(s, 7):
+            sim.add_particles(b, radius=HEAP_RADIUS, material=typ,
                               v=np.tile([0.0, 0.0, -s.v0], (len(b), 1)))
             sim.step(s.batch_steps)
         sim_steps(sim)
