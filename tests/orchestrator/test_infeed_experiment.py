@@ -41,15 +41,17 @@ def test_infeed_plan_fills_every_speed_x_infeed_of_training_and_sweeps(tmp_path)
     assert len({r.key() for r in requests}) == 6 * 15 + 22 * 15 == 420
 
 
-def test_infeed_experiment_end_to_end_writes_mass_flows_and_the_front(cache_dir, tmp_path):
-    cfg = compose_cfg(["+experiment=infeed", *INFEED_TINY], cache_dir)
-    metric = run(cfg, out_dir=tmp_path, base_dir=ROOT)
-    m = json.loads((tmp_path / "metrics.json").read_text())
+def test_infeed_experiment_end_to_end_writes_mass_flows_and_the_front(tmp_path):
+    # a cache of its own: the session's is shared by tests that count what they simulate
+    cfg = compose_cfg(["+experiment=infeed", *INFEED_TINY], tmp_path / "cache")
+    out = tmp_path / "out"
+    metric = run(cfg, out_dir=out, base_dir=ROOT)
+    m = json.loads((out / "metrics.json").read_text())
     st = m["stages"]
     # 1 context x 3 speeds (1.0, 1.5, 2.0 m/s) x 2 infeed rates; the scenario is the context
     assert st["fill"]["states"] == 6 and set(st) == {"fill", "a3c", "evaluate"}
     assert st["evaluate"]["metrics"]["scenarios"] == 1 and 0.0 <= metric <= 1.0
-    with open(tmp_path / "evaluation" / "comparison.csv", newline="") as fh:
+    with open(out / "evaluation" / "comparison.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
     assert len(rows) == 1
     row = rows[0]
@@ -57,7 +59,7 @@ def test_infeed_experiment_end_to_end_writes_mass_flows_and_the_front(cache_dir,
               "sweep_simulations", "search_mass_flow", "search_simulations", "agent_meets_goal"):
         assert k in row, k
     assert int(row["sweep_simulations"]) == 6 and 1 <= int(row["agent_simulations"]) <= 6
-    sw = json.loads((tmp_path / "evaluation" / "sweeps_2d.json").read_text())[0]
+    sw = json.loads((out / "evaluation" / "sweeps_2d.json").read_text())[0]
     assert [len(r) for r in sw["mass_flow"]] == [3, 3] and sw["infeed_rates"] == [0.5, 1.0]
     # the agent's end point is a point of the sweep's grid, with the sweep's numbers there
     i = sw["infeed_rates"].index(float(row["final_infeed_rate"]))
@@ -71,6 +73,6 @@ def test_infeed_experiment_end_to_end_writes_mass_flows_and_the_front(cache_dir,
     goal = (row["agent_success"] == "True" and float(row["agent_outlet_share"]) >= 0.95
             and row["agent_within_tolerance"] == "True" and row["agent_fewer_simulations"] == "True")
     assert row["agent_meets_goal"] == str(goal)
-    assert (tmp_path / "figures" / "front_wood.png").stat().st_size > 1000
-    text = (tmp_path / "report.html").read_text()
+    assert (out / "figures" / "front_wood.png").stat().st_size > 1000
+    text = (out / "report.html").read_text()
     assert "belt speed and infeed rate" in text and "front_wood.png" in text
