@@ -44,15 +44,13 @@ def require(ok: bool, owner: str, key: str, value: Any, allowed: str, *, sentenc
 
 
 def is_int(value: Any, lo: int, hi: int) -> bool:
-    """``value`` is an integer (not a bool) in [lo, hi]."""
-    return isinstance(value, int) and not isinstance(value, bool) and lo <= value <= hi
+    """``value`` is an integer (not a bool; numpy integers count) in [lo, hi]."""
+    return is_number(value, lo, hi, integer=True)
 
 
 def is_real(value: Any, lo: float, hi: float, *, lo_open: bool = False, hi_open: bool = False) -> bool:
-    """``value`` is a finite real (not a bool) in the range, open at the ends asked for."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        return False
-    return (value > lo if lo_open else value >= lo) and (value < hi if hi_open else value <= hi)
+    """``value`` is a finite :func:`is_number` in the range, open at the ends asked for."""
+    return is_number(value, lo, hi, lo_open=lo_open, hi_open=hi_open) and math.isfinite(value)
 
 
 PATH_NAME_RULE = ("a name of letters, digits, '_', '-' and '.' that starts with a letter or digit "
