@@ -75,9 +75,12 @@ def _without_missing_baseline(plan: Plan) -> Plan:
     return plan
 
 
-def build_plan(c: dict, base_dir: str | pathlib.Path = ".") -> Plan:
-    """``c``: the resolved config as plain containers (``OmegaConf.to_container``)."""
+def build_plan(c: dict, base_dir: str | pathlib.Path = ".", run_dir: str | pathlib.Path | None = None) -> Plan:
+    """``c``: the resolved config as plain containers (``OmegaConf.to_container``); relative
+    paths start at ``base_dir``; ``run_dir``: where the run writes (default ``base_dir``)."""
+    from orchestrator.monitor import monitor_stage_config
     base = pathlib.Path(base_dir)
+    run = pathlib.Path(run_dir).resolve() if run_dir is not None else base.resolve()
     materials = {name: _make(f"materials.{name}", MaterialConfig.from_dict, d)
                  for name, d in c["materials"].items()}
     reward = _make("reward", lambda d: RewardConfig(**d), c["reward"])
@@ -90,9 +93,11 @@ def build_plan(c: dict, base_dir: str | pathlib.Path = ".") -> Plan:
         q = pathlib.Path(p)
         return (q if q.is_absolute() else base / q).resolve()
 
+    scene = _make("scene", SceneConfig.from_dict, c["scene"])
+    monitor = _make("monitor", monitor_stage_config, c["monitor"], scene, reward, tuple(c["stages"]),
+                    base.resolve(), run)
     plan = _make("", Plan, experiment=c["experiment_name"], stages=tuple(c["stages"]), seed=int(c["seed"]),
-                 progress=bool(c["progress"]), metric=c["metric"],
-                 scene=_make("scene", SceneConfig.from_dict, c["scene"]), materials=materials,
+                 progress=bool(c["progress"]), metric=c["metric"], scene=scene, materials=materials,
                  psd=_make("psd", PSD.from_dict, c["psd"]),
                  infeed=_make("infeed", Infeed.from_dict, c["infeed"]),
                  dem=_make("dem", DemNumerics.from_dict, c["dem"]), reward=reward, vision=vision,
@@ -102,7 +107,8 @@ def build_plan(c: dict, base_dir: str | pathlib.Path = ".") -> Plan:
                  fill=_make("fill", from_mapping, FillConfig, c["fill"]),
                  evaluation=_make("evaluation", from_mapping, EvaluationConfig, c["evaluation"]),
                  sweep=_make("sweep", from_mapping, SweepConfig, c["sweep"]),
-                 cache_dir=path(c["paths"]["cache_dir"]), store_dir=path(c["paths"]["store_dir"]))
+                 cache_dir=path(c["paths"]["cache_dir"]), store_dir=path(c["paths"]["store_dir"]),
+                 monitor=monitor)
     plan = _without_missing_baseline(plan)
     # every request the stages will make can be built (slice width vs radii, speeds)
     m, cx = measure(plan), plan.rl_contexts

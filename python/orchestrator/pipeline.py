@@ -13,7 +13,7 @@ from afrlift.pipeline import Cache, Plan
 from afrlift.pipeline.publish import publish
 from afrlift.pipeline.report import write_report
 from afrlift.pipeline.results import plain
-from afrlift.pipeline.stages import REPORT, to_run
+from afrlift.pipeline.stages import MONITOR, REPORT, to_run
 from orchestrator.build import ConfigError, build_plan
 
 log = logging.getLogger("orchestrator")
@@ -43,10 +43,11 @@ def run(cfg: DictConfig, out_dir: str | pathlib.Path | None = None,
     out.mkdir(parents=True, exist_ok=True)
     c = OmegaConf.to_container(cfg, resolve=True, throw_on_missing=True)
     (out / "config_resolved.yaml").write_text(OmegaConf.to_yaml(OmegaConf.create(c)), encoding="utf-8")
-    plan = build_plan(c, base)
-    if "monitor" in plan.stages:        # a camera's video: no other stage runs
-        from orchestrator.monitor import stage_monitor
-        return stage_monitor(plan, c["monitor"], out, base)["mean_reward"]
+    plan = build_plan(c, base, out)
+    if plan.stages == (MONITOR,):       # a camera's video alone: no other stage, no report
+        from afrlift.pipeline import monitor
+        cache = Cache(plan.cache_dir, plan.store_dir)
+        return monitor.run(*monitor.inputs_for(plan, {}), cache).mean_reward
     return run_stages(plan, out)["metric"]
 
 

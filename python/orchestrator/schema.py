@@ -141,8 +141,9 @@ class Config:
     vision, reward, rl, scale, experiment."""
 
     experiment_name: str = "default"
-    stages: List[str] = field(default_factory=lambda: ["fill", "dataset", "segmenter", "a3c",
-                                                       "evaluate", "report"])
+    stages: List[str] = field(default_factory=lambda: ["fill", "dataset", "segmenter", "monitor",
+                                                       "a3c", "evaluate", "report"])
+    """Stages to run, with what they need (``monitor`` runs only with a ``monitor.input``)."""
     seed: int = 0
     """Seed of the measurements (part of every record's key)."""
     progress: bool = True
@@ -162,7 +163,8 @@ class Config:
     sweep: SweepSchema = field(default_factory=SweepSchema)
     paths: PathsSchema = field(default_factory=PathsSchema)
     monitor: MonitorSchema = field(default_factory=MonitorSchema)
-    """A camera's video through the segmenter and Eq. (1) (stage "monitor", +experiment=monitor)."""
+    """A camera's video through the segmenter and Eq. (1): stage "monitor" after the run's
+    segmenter where monitor.input is given, or alone (+experiment=monitor)."""
 
 
 def folder_name(value: str) -> str:

@@ -32,8 +32,11 @@ template: |
 
   Main overrides:
     scale=laptop|full|full_smoke|test   counts and sizes (laptop: two CPU cores; full: the article's)
-    stages=[fill,dataset,...]    which stages run (fill, dataset, segmenter, a3c, dqn, evaluate,
-                                 sweep, report; stages=[fill] alone pre-fills the store)
+    stages=[fill,dataset,...]    which stages run (fill, dataset, segmenter, monitor, a3c, dqn,
+                                 evaluate, sweep, report; stages=[fill] alone pre-fills the store)
+    monitor.input=camera.mp4 'monitor.window_corners=[[x,y],[x,y],[x,y],[x,y]]'
+                                 also run the trained segmenter on a camera's frames: Fig. 19's
+                                 camera panel in the report (monitor.checkpoint: another net)
     evaluation.dqn_steps=N       steps of the DQN baseline beside A3C (0: off; afrlift[sb3])
     rl.a3c.tensorboard=true      A3C's TensorBoard scalars (afrlift[tensorboard])
     fill.backend=local|ray       where the records are simulated (fill.ray_address=auto|HOST:PORT)

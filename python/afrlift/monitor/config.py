@@ -17,7 +17,9 @@ class MonitorConfig:
 
     input: a video file, a folder of images (read in name order) or a stream URL (anything
         ``cv2.VideoCapture`` opens).
-    checkpoint: a segmenter checkpoint (``best.pt`` of :func:`afrlift.vision.train.train`).
+    checkpoint: a segmenter checkpoint (``best.pt`` of :func:`afrlift.vision.train.train`). In a
+        pipeline run that trains a segmenter (stage ``monitor`` after ``segmenter``), empty
+        means that run's own segmenter (``<run>/segmenter/best.pt``).
     window_corners: the plexiglass window's four corners in camera pixels (x, y), in the order
         top-left, top-right, bottom-right, bottom-left (top = the top of the window in the
         scene, left = the up-leg side, as in the segmenter's images).

@@ -9,8 +9,10 @@ the field docstrings below are the config's reference.
 from __future__ import annotations
 
 import dataclasses
+import pathlib
 from dataclasses import dataclass, field
 
+from afrlift.monitor.config import MonitorConfig
 from afrlift.validation import is_int, is_real, require
 from afrlift.vision import TrainConfig
 from afrlift.vision.choices import unet_stride
@@ -316,3 +318,23 @@ def from_mapping(cls, d: dict, **changes):
 
 def _tuple(v):
     return tuple(v) if isinstance(v, list) else v
+
+
+@dataclass(frozen=True)
+class MonitorStageConfig:
+    """The ``monitor`` stage of a run: a camera's frames through the segmenter and Eq. (1)."""
+
+    monitor: MonitorConfig
+    """The monitoring run (input, window corners, the scene's window, Eq. (1)'s constants)."""
+    out_dir: pathlib.Path
+    """Where it writes (the run's ``monitor/``)."""
+    own_segmenter: bool = False
+    """True: ``monitor.checkpoint`` was not given, the run's own segmenter (the segmenter
+    stage's best checkpoint) is used; ``monitor.checkpoint`` then only names that default."""
+
+    def __post_init__(self) -> None:
+        o = "MonitorStageConfig"
+        require(isinstance(self.monitor, MonitorConfig), o, "monitor", type(self.monitor).__name__,
+                "a MonitorConfig")
+        require(isinstance(self.own_segmenter, bool), o, "own_segmenter", self.own_segmenter, "true or false")
+        object.__setattr__(self, "out_dir", pathlib.Path(self.out_dir))

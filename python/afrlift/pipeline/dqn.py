@@ -32,6 +32,7 @@ from afrlift.pipeline.results import StageResult, write_json
 from afrlift.vision.record_frames import RecordMasks
 
 NAME = "dqn"
+SKIPPED = "evaluation.dqn_steps is 0 (the DQN baseline is off)"
 log = logging.getLogger("afrlift.pipeline")
 
 ROW_KEYS = ("scenario", "material", "psd", "start_speed", "final_speed", "success", "steps",

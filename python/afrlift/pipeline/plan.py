@@ -19,8 +19,8 @@ from afrlift.control import DirichletContexts, DiscreteContexts, ElevatorContext
 from afrlift.control.a3c_config import A3CConfig
 from afrlift.control.evaluate import Scenario, random_scenarios, table4_scenarios
 from afrlift.elevator import PSD, DemNumerics, Infeed, MaterialConfig, SceneConfig, StoreMeasure
-from afrlift.pipeline.configs import (ContextsConfig, EvaluationConfig, FillConfig, SweepConfig,
-                                      VisionConfig)
+from afrlift.pipeline.configs import (ContextsConfig, EvaluationConfig, FillConfig,
+                                      MonitorStageConfig, SweepConfig, VisionConfig)
 from afrlift.reward import RewardConfig
 from afrlift.validation import PATH_NAME_RULE, is_int, is_path_name, require
 from afrlift.vision import TrainConfig
@@ -54,6 +54,8 @@ class Plan:
     sweep: SweepConfig
     cache_dir: pathlib.Path
     store_dir: pathlib.Path
+    monitor: MonitorStageConfig | None = None
+    """The camera run of the ``monitor`` stage (None: no camera input; the stage is skipped)."""
     contexts: Any = field(init=False, repr=False)
     """The training-context sampler (DiscreteContexts or DirichletContexts)."""
     training_contexts: tuple[ElevatorContext, ...] = field(init=False, repr=False)

@@ -11,6 +11,10 @@ from afrlift.pipeline.plan import Plan, measure, reward_masks
 from afrlift.pipeline.dqn import with_dqn
 from afrlift.pipeline.results import write_json
 
+SEGMENTER_CHECKPOINT = "segmenter/best.pt"
+"""Where a run holds its segmenter's best checkpoint (a link into the cache)."""
+MONITOR_DIR, MONITOR_FIGURE = "monitor", "fig19_monitor.png"
+"""Where a run holds the camera's outputs, and the name of its Fig. 19 panel in ``figures/``."""
 A3C_FILES = ("steps.csv", "episodes.csv", "summary.json", "config.json", "events.jsonl", "model.pt")
 
 
@@ -18,8 +22,20 @@ def _segmenter(res, plan: Plan, done: dict, out: pathlib.Path) -> list[str]:
     d = pathlib.Path(res.dir)
     if (d / "history.json").exists():
         shutil.copyfile(d / "history.json", out / "segmenter_history.json")
-    link_or_copy(pathlib.Path(res.checkpoint), out / "segmenter" / "best.pt")
+    link_or_copy(pathlib.Path(res.checkpoint), out / SEGMENTER_CHECKPOINT)
     return figures.segmenter_figures(res, plan.vision.samples, out / "figures")
+
+
+def _monitor(res, plan: Plan, done: dict, out: pathlib.Path) -> list[str]:
+    """The camera's outputs under ``out/monitor`` (where the report links them) and its Fig. 19
+    panel into the report's figures."""
+    src, dst = pathlib.Path(res.report).parent, out / MONITOR_DIR
+    if src.resolve() != dst.resolve():
+        shutil.copytree(src, dst, dirs_exist_ok=True)
+    if res.figure is None:          # monitor.samples = 0: no frames shown
+        return []
+    link_or_copy(pathlib.Path(res.figure), out / "figures" / MONITOR_FIGURE)
+    return [MONITOR_FIGURE]
 
 
 def _agent(res, plan: Plan, done: dict, out: pathlib.Path) -> list[str]:
@@ -77,7 +93,7 @@ def _sweep(res, plan: Plan, done: dict, out: pathlib.Path) -> list[str]:
     return figures.sweep_figures(res, out / "figures")
 
 
-PUBLISHERS = {"segmenter": _segmenter, "a3c": _agent, "dqn": _dqn, "evaluate": _evaluation, "sweep": _sweep}
+PUBLISHERS = {"segmenter": _segmenter, "monitor": _monitor, "a3c": _agent, "dqn": _dqn, "evaluate": _evaluation, "sweep": _sweep}
 
 
 def publish(name: str, result, plan: Plan, done: dict, out: pathlib.Path) -> list[str]:

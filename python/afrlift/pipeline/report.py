@@ -19,6 +19,7 @@ import pathlib
 
 from afrlift.pipeline.dqn import with_dqn
 from afrlift.pipeline.plan import Plan
+from afrlift.pipeline.publish import MONITOR_DIR, SEGMENTER_CHECKPOINT
 from afrlift.pipeline.report_html import CSS, Col, figure, grid, percent, psd_text, ratio, speed, table
 from afrlift.pipeline.report_summary import summary_section
 
@@ -43,6 +44,8 @@ FIGURE_CAPTIONS = {
     "fig16": "Fig. 16: TransUNET loss", "fig17": "Fig. 17: TransUNET dice",
     "fig18": "Fig. 18: synthetic test samples (image, ground truth, prediction)",
     "fig19": "Fig. 19 stand-in: the shifted set (no real photographs are shipped)",
+    "fig19_monitor": "Fig. 19 on the camera's frames: camera with the mask (cyan), window, reward "
+                     "window and red region; the window after the homography; the segmenter's mask",
     "fig20": "Fig. 20: earned reward during training", "fig21": "Fig. 21: overall loss",
     "fig22": "Fig. 22: policy and value loss", "fig23": "Fig. 23: wood evaluation trace",
     "fig24": "Fig. 24: wood evaluation snapshots (reward window green, red region red)",
@@ -55,7 +58,7 @@ STAGE_HEADERS = ("Stage", "Wall time [s]", "From cache", "Notes")
 
 
 def _figure(name: str) -> str:
-    cap = FIGURE_CAPTIONS.get(name.split("_")[0], name)
+    cap = FIGURE_CAPTIONS.get(name.rsplit(".", 1)[0]) or FIGURE_CAPTIONS.get(name.split("_")[0], name)
     if name.startswith("trace_"):
         cap = f"Evaluation trace of {name[6:-4]} (as Figs. 23/25)"
     return figure(name, cap)
@@ -95,6 +98,8 @@ def _stage_note(name: str, res) -> str:
         return f"{res.summary.get('episodes')} episodes, {res.summary.get('distinct_states')} distinct states"
     if name == "dqn":
         return f"{res.summary.get('timesteps')} steps, {res.summary.get('n_simulations')} distinct states"
+    if name == "monitor":
+        return f"{res.n_frames} camera frames, mean R {res.mean_reward:+.3f}"
     return ""
 
 
@@ -142,6 +147,28 @@ def _segmentation(plan: Plan, seg, results: dict) -> str:
         f"<p class='note'>Training {seg.train_seconds:.0f} s, best test dice {seg.best_dice:.4f} at "
         f"epoch {seg.best_epoch}; precision {html.escape(_amp_text(seg.amp))}. The shifted set "
         f"stands in for the article's real photographs.</p>"])
+
+
+def _camera(plan: Plan, mon, results: dict) -> str:
+    """The camera's part of Fig. 19 (its panel follows): what the monitor read, the mean of
+    Eq. (1) over its frames, and links to its own page, terms.csv and their plot."""
+    cfg, d = plan.monitor, MONITOR_DIR
+    ckpt = (f"the run's own segmenter (<a href='{SEGMENTER_CHECKPOINT}'>{SEGMENTER_CHECKPOINT}</a>)"
+            if cfg.own_segmenter else f"<code>{html.escape(cfg.monitor.checkpoint)}</code>")
+    branches = ", ".join(f"{html.escape(str(k))} {v}" for k, v in sorted(mon.branches.items()))
+
+    def link(path, text: str) -> str:
+        return f"<a href='{d}/{html.escape(pathlib.Path(path).name)}'>{html.escape(text)}</a>"
+    return (f"<h3>Fig. 19 on a camera</h3>\n<p class='note'>{mon.n_frames} frames of "
+            f"<code>{html.escape(cfg.monitor.input)}</code>, rectified to {mon.image_size[1]} x "
+            f"{mon.image_size[0]} px through the homography of monitor.window_corners, through "
+            f"{ckpt}: mean R {mon.mean_reward:+.3f} (Eq. 1 without the mass check, belt speed "
+            f"{cfg.monitor.belt_speed:g} m/s; frames per branch: {branches}), share outside the red "
+            f"region {percent(mon.mean_share)} %, red-region share {percent(mon.mean_red_fraction)} %, "
+            f"segmenter {mon.segmenter_ms_per_frame:.1f} CPU ms per frame. The monitor's page: "
+            f"{link(mon.report, 'monitor/report.html')}; the reward's terms per frame: "
+            f"{link(mon.terms_csv, 'terms.csv')} and {link(mon.plot, 'their plot')}; "
+            f"{link(mon.overlay_video, 'the overlay video')}.</p>")
 
 
 def _dataset(plan: Plan, ds, results: dict) -> str:
@@ -310,6 +337,6 @@ def _sweep(plan: Plan, sw, results: dict) -> str:
                                                  f"{psd_text(sw.psd)} % ({sw.mask_source} masks)")])
 
 
-SECTIONS = [("segmenter", _segmentation), ("dataset", _dataset), ("a3c", _rl), ("evaluate", _evaluation),
+SECTIONS = [("segmenter", _segmentation), ("monitor", _camera), ("dataset", _dataset), ("a3c", _rl), ("evaluate", _evaluation),
             ("sweep", _sweep)]
 """The report's sections in order: (name of the stage whose result it shows, section function)."""

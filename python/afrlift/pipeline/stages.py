@@ -4,18 +4,23 @@ Each stage module has ``NAME`` (its name in the config's ``stages``), ``run(inpu
 cache) -> <Stage>Result``, ``inputs_for(plan, done) -> (inputs, config)`` (what it reads from
 the plan and the results ``done`` so far) and ``needs(plan)`` (the stages whose results it
 reads, run first even when the config does not list them); a stage with ``enabled(plan)``
-runs only where that is true (``dqn`` with ``evaluation.dqn_steps`` > 0). ``report`` comes last.
+runs only where that is true (``dqn`` with ``evaluation.dqn_steps`` > 0, ``monitor`` with a
+camera input), and where it is not, the log says why (its ``SKIPPED``). ``report`` comes last.
 """
 from __future__ import annotations
 
-from afrlift.pipeline import agent, dataset, dqn, evaluation, fill, segmenter, sweep
+import logging
 
-STAGES = (fill, dataset, segmenter, agent, dqn, evaluation, sweep)
+from afrlift.pipeline import agent, dataset, dqn, evaluation, fill, monitor, segmenter, sweep
+
+STAGES = (fill, dataset, segmenter, monitor, agent, dqn, evaluation, sweep)
 REPORT = "report"
-MONITOR = "monitor"
-"""A camera's video through the segmenter and Eq. (1) (:mod:`afrlift.monitor`): run alone."""
-NAMES = tuple(s.NAME for s in STAGES) + (REPORT, MONITOR)
-"""Every name ``stages`` in the config may hold, in run order."""
+MONITOR = monitor.NAME
+"""A camera's frames through the segmenter and Eq. (1) (:mod:`afrlift.pipeline.monitor`): right
+after the segmenter, or alone (``stages=[monitor]``, +experiment=monitor)."""
+NAMES = tuple(s.NAME for s in STAGES if s is not monitor) + (REPORT, MONITOR)
+"""Every name ``stages`` in the config may hold: the stages, the report, the monitor."""
+log = logging.getLogger("afrlift.pipeline")
 
 
 def to_run(plan) -> list:
@@ -24,4 +29,12 @@ def to_run(plan) -> list:
     for stage in reversed(STAGES):          # a stage only needs stages before it
         if stage.NAME in wanted:
             wanted.update(stage.needs(plan))
-    return [s for s in STAGES if s.NAME in wanted and getattr(s, "enabled", lambda p: True)(plan)]
+    chosen = []
+    for s in STAGES:
+        if s.NAME not in wanted:
+            continue
+        if getattr(s, "enabled", lambda p: True)(plan):
+            chosen.append(s)
+        else:
+            log.info("stage %s skipped: %s", s.NAME, getattr(s, "SKIPPED", "not enabled by the config"))
+    return chosen
