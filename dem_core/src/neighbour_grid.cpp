@@ -32,6 +32,7 @@ void CellGrid::setup(const Vec3& lo, const Vec3& hi, const std::array<bool, 3>& 
   lo_ = lo;
   len_ = hi - lo;
   periodic_ = periodic;
+  any_periodic_ = periodic[0] || periodic[1] || periodic[2];
   // Keep the grid within memory: grow the cell until there are at most kMaxCells cells. The
   // count is a product of three axis counts, so it is taken in floating point: in 64-bit
   // integers it wraps for a domain some 2^21 cells long on every axis.

@@ -39,6 +39,7 @@ class CellGrid {
   // the innermost loops).
   Vec3 separation(const Vec3& a, const Vec3& b) const {
     Vec3 d = a - b;
+    if (!any_periodic_) return d;  // one test instead of three in the pair loops
     for (int k = 0; k < 3; ++k)
       if (periodic_[k]) {
         if (d[k] > 0.5 * len_[k]) d[k] -= len_[k];
@@ -53,6 +54,7 @@ class CellGrid {
   Vec3 lo_ = Vec3::Zero(), len_ = Vec3::Ones(), h_ = Vec3::Ones();
   std::array<int, 3> n_{1, 1, 1};
   std::array<bool, 3> periodic_{false, false, false};
+  bool any_periodic_ = false;
   double cell_size_ = 0.0;
 };
 

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "checks.h"
 #include "error.h"
@@ -23,6 +24,10 @@ Simulation::Simulation(double dt, const Vec3& gravity, const Vec3& lo, const Vec
   if (!finite3(gravity)) throw argument_error("gravity must be three finite numbers, got " + vec_str(gravity));
   if (!finite3(lo) || !finite3(hi) || !((hi - lo).array() > 0.0).all())
     throw argument_error("domain must satisfy lo < hi on every axis, got lo = " + vec_str(lo) + ", hi = " + vec_str(hi));
+  for (int k = 0; k < 3; ++k) {
+    healthy_lo_[k] = periodic_[k] ? -std::numeric_limits<double>::max() : lo_[k];
+    healthy_hi_[k] = periodic_[k] ? std::numeric_limits<double>::max() : hi_[k];
+  }
   set_threads(threads);
 }
 

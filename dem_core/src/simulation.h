@@ -108,11 +108,9 @@ class Simulation {
   // finite, not faster than max_speed, and inside the domain along every non-periodic axis
   bool healthy(const Vec3& x, const Vec3& v) const {  // inline: the drift scan's inner loop
     // One comparison per test: v.v <= max_speed^2 is false for a non-finite v (NaN compares
-    // false, an infinity squares to one), and lo <= x <= hi for a non-finite x; only a
-    // periodic axis needs isfinite.
+    // false, an infinity squares to one), and lo <= x <= hi for a non-finite x.
     bool ok = v.squaredNorm() <= max_speed_ * max_speed_;
-    for (int k = 0; k < 3; ++k)
-      ok &= periodic_[k] ? std::isfinite(x[k]) : (x[k] >= lo_[k] && x[k] <= hi_[k]);
+    for (int k = 0; k < 3; ++k) ok &= x[k] >= healthy_lo_[k] && x[k] <= healthy_hi_[k];
     return ok;
   }
   int64_t first_unhealthy() const;  // the lowest-id particle that is not healthy, or -1
@@ -134,6 +132,9 @@ class Simulation {
   Vec3 gravity_;
   Vec3 lo_, hi_;
   std::array<bool, 3> periodic_;
+  // healthy()'s bounds: the domain along a non-periodic axis; along a periodic one
+  // -DBL_MAX..DBL_MAX, between which exactly the finite numbers lie (isfinite without a branch)
+  std::array<double, 3> healthy_lo_, healthy_hi_;
   int threads_;
   double skin_ = -1.0;  // < 0: derived from the smallest radius at the first step
   double max_dt_fraction_ = 0.3;
