@@ -128,6 +128,8 @@ void build_pairs(const CellGrid& grid, const Particles& p, const CellIndex& cell
   if (static_cast<int>(found.size()) < blocks) found.resize(blocks);
   for (auto& f : found) f.clear();
   std::vector<int> count(n + 1, 0);
+  double r_min = INFINITY;
+  for (double r : p.radius) r_min = std::min(r_min, r);
 #pragma omp parallel
   {
     std::vector<int> ax, ay, az;
@@ -148,19 +150,24 @@ void build_pairs(const CellGrid& grid, const Particles& p, const CellIndex& cell
         grid.axis_range(1, c[1], reach(1), ay);
         grid.axis_range(2, c[2], reach(2), az);
         const size_t first = out.size();
+        // A particle of the smallest radius owns only its equals of higher index, and the
+        // particles are sorted by cell: the cells before its own hold none of them, and
+        // within a cell they follow it. (The test below would reject the others one by one.)
+        const int j_from = ri <= r_min ? i + 1 : 0;
         for (int cz : az)
           for (int cy : ay)
             for (int cx : ax) {
               const int cell = grid.index({cx, cy, cz});
-              for (int j = cells.begin(cell); j < cells.end(cell); ++j) {
+              for (int j = std::max(cells.begin(cell), j_from); j < cells.end(cell); ++j) {
                 const double rj = p.radius[j];
                 if (rj > ri || (rj == ri && j <= i)) continue;
                 const double cut = ri + rj + skin;
                 if (grid.separation(xi, p.x.col(j)).squaredNorm() < cut * cut) out.emplace_back(i, j);
               }
             }
-        // within one owner the order follows the cell walk; sort by j so it is canonical
-        std::sort(out.begin() + first, out.end());
+        // within one owner the order follows the cell walk; sort by j so it is canonical (the
+        // walk is in cell order, and so in j order, unless a periodic axis wraps)
+        if (!std::is_sorted(out.begin() + first, out.end())) std::sort(out.begin() + first, out.end());
         count[i + 1] = static_cast<int>(out.size() - first);
       }
     }
