@@ -1,5 +1,5 @@
 // The neighbour lists: the cell grid sized for the radii present, the particles sorted by
-// cell, the pair list with its contact history carried over by particle-id pair, the chunks
+// cell, the pair list with its contact history carried over pair by pair, the chunks
 // of the pair list that the force pass sums (see PairSums in simulation.h), and the walls
 // within reach of each particle (wall_binning.cpp).
 #include <omp.h>
@@ -14,15 +14,6 @@
 #include "simulation.h"
 
 namespace dem {
-
-namespace {
-
-int64_t pair_key(int64_t a, int64_t b) {
-  if (a > b) std::swap(a, b);
-  return (a << 32) | b;
-}
-
-}  // namespace
 
 void Simulation::setup_grid() {
   double rmin = INFINITY, rmax = 0.0;
@@ -61,16 +52,18 @@ void Simulation::rebuild() {
   if (!grid_ready_ || (p_.size() > 0 && (rmin < grid_rmin_ || rmax > grid_rmax_))) setup_grid();
   wrap_periodic();
 
-  std::vector<int64_t> sorted_keys;
-  std::vector<ContactHistory> sorted_hist;
-  pair_history_by_key(sorted_keys, sorted_hist);
-
   std::vector<int> order;
   sort_by_cell(grid_, p_, cells_, cell_of_, order);
   reorder_wall_slots(order);
 
+  // the last build's pairs, in the particle indices before this sort
+  OldPairs old;
+  old.i.swap(pair_i_);
+  old.j.swap(pair_j_);
+  old.touch.swap(pair_touch_);
+  old.hist.swap(pair_hist_);
   build_pairs(grid_, p_, cells_, skin_, pair_blocks_, pair_i_, pair_j_);
-  carry_pair_history(sorted_keys, sorted_hist);
+  carry_pair_history(order, old);
   const size_t np = pair_i_.size();
   pair_touch_.assign(np, 1);  // so the first force pass clears the history of any pair apart
   pair_capacity_.assign(np, 0.0);
@@ -96,24 +89,6 @@ void Simulation::wrap_periodic() {
       }
 }
 
-// The pair history keyed by particle ids (sorted), so that it survives sorting and removals.
-// Only the pairs that touched at the last force pass: a pair apart has had its history reset
-// to zero there (pair_forces), which is what a pair not found gets in carry_pair_history.
-void Simulation::pair_history_by_key(std::vector<int64_t>& sorted_keys,
-                                     std::vector<ContactHistory>& sorted_hist) const {
-  std::vector<std::pair<int64_t, int>> by_key;
-  by_key.reserve(pair_i_.size());
-  for (size_t k = 0; k < pair_i_.size(); ++k)
-    if (pair_touch_[k]) by_key.emplace_back(pair_key(p_.id[pair_i_[k]], p_.id[pair_j_[k]]), static_cast<int>(k));
-  std::sort(by_key.begin(), by_key.end());  // keys are unique: one pair each
-  sorted_keys.resize(by_key.size());
-  sorted_hist.resize(by_key.size());
-  for (size_t k = 0; k < by_key.size(); ++k) {
-    sorted_keys[k] = by_key[k].first;
-    sorted_hist[k] = pair_hist_[by_key[k].second];
-  }
-}
-
 // The wall contact slots follow their particles into the cell order.
 void Simulation::reorder_wall_slots(const std::vector<int>& order) {
   std::vector<WallSlot> slots(p_.size() * kWallSlots);
@@ -128,20 +103,41 @@ void Simulation::reorder_wall_slots(const std::vector<int>& order) {
   wall_in_use_.swap(in_use);
 }
 
-void Simulation::carry_pair_history(const std::vector<int64_t>& old_keys,
-                                    const std::vector<ContactHistory>& old_hist) {
+// The history of each new pair is that of the same two particles in the last build's list
+// (as either owner: with equal radii the owner can change with the indices), if they touched at
+// the last force pass; otherwise zero, as pair_forces leaves a pair apart. order maps the new
+// indices to those of the old list.
+void Simulation::carry_pair_history(const std::vector<int>& order, const OldPairs& old) {
   const int64_t np = static_cast<int64_t>(pair_i_.size());
   pair_hist_.assign(np, ContactHistory{});
-  if (old_keys.empty()) return;
+  // the old touching pairs by owner (CSR of their partners and list positions)
+  const size_t n = p_.size();
+  std::vector<int> start(n + 1, 0);
+  for (size_t k = 0; k < old.i.size(); ++k)
+    if (old.touch[k]) ++start[old.i[k] + 1];
+  for (size_t a = 0; a < n; ++a) start[a + 1] += start[a];
+  if (start[n] == 0) return;
+  std::vector<int> partner(start[n]), slot(start[n]);
+  std::vector<int> at(start.begin(), start.end() - 1);
+  for (size_t k = 0; k < old.i.size(); ++k)
+    if (old.touch[k]) {
+      const int s = at[old.i[k]]++;
+      partner[s] = old.j[k];
+      slot[s] = static_cast<int>(k);
+    }
+  auto find = [&](int owner, int other) {
+    for (int s = start[owner]; s < start[owner + 1]; ++s)
+      if (partner[s] == other) return slot[s];
+    return -1;
+  };
 #pragma omp parallel for schedule(static)
   for (int64_t k = 0; k < np; ++k) {
-    const int i = pair_i_[k], j = pair_j_[k];
-    const int64_t key = pair_key(p_.id[i], p_.id[j]);
-    auto it = std::lower_bound(old_keys.begin(), old_keys.end(), key);
-    if (it == old_keys.end() || *it != key) continue;
+    const int a = order[pair_i_[k]], b = order[pair_j_[k]];
+    int found = find(a, b);
+    if (found < 0) found = find(b, a);
     // Stored as seen from the lower id (see pair_forces), so it reads the same whichever
     // particle owns the pair after this build.
-    pair_hist_[k] = old_hist[it - old_keys.begin()];
+    if (found >= 0) pair_hist_[k] = old.hist[found];
   }
 }
 

@@ -85,11 +85,13 @@ class Simulation {
   void setup_grid();
   void rebuild();
   void wrap_periodic();
-  void pair_history_by_key(std::vector<int64_t>& sorted_keys,
-                           std::vector<ContactHistory>& sorted_hist) const;
   void reorder_wall_slots(const std::vector<int>& order);
-  void carry_pair_history(const std::vector<int64_t>& old_keys,
-                          const std::vector<ContactHistory>& old_hist);
+  struct OldPairs {  // the pair list of the last build, taken over by rebuild
+    std::vector<int> i, j;
+    std::vector<uint8_t> touch;
+    std::vector<ContactHistory> hist;
+  };
+  void carry_pair_history(const std::vector<int>& order, const OldPairs& old);
   void plan_pair_chunks();
   void bin_walls(bool statics);  // the walls in reach of each particle (statics: re-bin them)
   void add_triangles(size_t mesh, std::vector<std::array<Vec3, 3>>& corners, std::vector<int>& ids);

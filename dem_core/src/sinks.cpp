@@ -47,7 +47,8 @@ bool Simulation::remove_sunk_particles(std::vector<int>& new_index) {
     }
   wall_slots_.swap(slots);
   wall_in_use_.swap(in_use);
-  // Pair indices are stale once particles are removed; keep history through the id keys.
+  // Pair indices are stale once particles are removed: renumbered here, so that the rebuild
+  // finds each pair's history (carry_pair_history).
   new_index.assign(n, -1);
   int64_t next = 0;
   for (int64_t i = 0; i < n; ++i)
