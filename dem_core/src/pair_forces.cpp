@@ -5,10 +5,27 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "simulation.h"
 
 namespace dem {
+
+namespace {
+
+// v = -v if flip: the sign bits flipped by an XOR, which is what negation does, bit for bit.
+inline void negate_if(Vec3& v, bool flip) {
+  const uint64_t mask = static_cast<uint64_t>(flip) << 63;
+  for (int k = 0; k < 3; ++k) {
+    uint64_t b;
+    std::memcpy(&b, &v[k], sizeof b);
+    b ^= mask;
+    std::memcpy(&v[k], &b, sizeof b);
+  }
+}
+
+}  // namespace
 
 void Simulation::compute_forces() {
   pair_forces();
@@ -70,7 +87,12 @@ void Simulation::pair_forces() {
       // between rebuilds (equal radii) reads it with the right sign.
       const bool flip = p_.id[i] > p_.id[j];
       ContactHistory& h = pair_hist_[k];
-      if (flip) { h.shear = -h.shear; h.rolling = -h.rolling; }
+      // The flip without a branch (which side has the lower id follows no pattern). The
+      // rolling history is read only with rolling resistance; elsewhere its two flips, an
+      // exact identity together, are skipped.
+      const bool has_rolling = pp.rolling > 0.0;
+      negate_if(h.shear, flip);
+      if (has_rolling) negate_if(h.rolling, flip);
       const ContactOutput o = contact_force(c, pp, dt_, h);
       PairSums& si = sums[i - base];
       PairSums& sj = sums[j - base];
@@ -88,7 +110,8 @@ void Simulation::pair_forces() {
         si.capacity += o.rolling_capacity;
         sj.capacity += o.rolling_capacity;
       }
-      if (flip) { h.shear = -h.shear; h.rolling = -h.rolling; }
+      negate_if(h.shear, flip);
+      if (has_rolling) negate_if(h.rolling, flip);
     }
   }
 }
