@@ -119,7 +119,7 @@ void sort_by_cell(const CellGrid& grid, Particles& p, CellIndex& cells,
 }
 
 void build_pairs(const CellGrid& grid, const Particles& p, const CellIndex& cells, double skin,
-                 PairBlocks& found, std::vector<int>& pi, std::vector<int>& pj) {
+                 double r_min, PairBlocks& found, std::vector<int>& pi, std::vector<int>& pj) {
   const int n = static_cast<int>(p.size());
   // One pass over contiguous blocks of particles, each into its own buffer, joined in block
   // order: the list is in particle order whatever thread ran which block, and each distance
@@ -128,8 +128,6 @@ void build_pairs(const CellGrid& grid, const Particles& p, const CellIndex& cell
   if (static_cast<int>(found.size()) < blocks) found.resize(blocks);
   for (auto& f : found) f.clear();
   std::vector<int> count(n + 1, 0);
-  double r_min = INFINITY;
-  for (double r : p.radius) r_min = std::min(r_min, r);
 #pragma omp parallel
   {
     std::vector<int> ax, ay, az;
@@ -150,9 +148,8 @@ void build_pairs(const CellGrid& grid, const Particles& p, const CellIndex& cell
         grid.axis_range(1, c[1], reach(1), ay);
         grid.axis_range(2, c[2], reach(2), az);
         const size_t first = out.size();
-        // A particle of the smallest radius owns only its equals of higher index, and the
-        // particles are sorted by cell: the cells before its own hold none of them, and
-        // within a cell they follow it. (The test below would reject the others one by one.)
+        // A particle of the smallest radius owns only its equals of higher index: its scan
+        // starts after itself (the test below would reject the others one by one).
         const int j_from = ri <= r_min ? i + 1 : 0;
         for (int cz : az)
           for (int cy : ay)

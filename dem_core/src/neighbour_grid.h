@@ -85,9 +85,10 @@ void sort_by_cell(const CellGrid& grid, Particles& p, CellIndex& cells,
 // from one build to the next.
 using PairBlocks = std::vector<std::vector<std::pair<int, int>>>;
 
-// Candidate pairs (i owns j) closer than r_i + r_j + skin, ordered by i then j.
+// Candidate pairs (i owns j) closer than r_i + r_j + skin, ordered by i then j. r_min: the
+// smallest radius of p (the caller has it from sizing the grid).
 void build_pairs(const CellGrid& grid, const Particles& p, const CellIndex& cells, double skin,
-                 PairBlocks& blocks, std::vector<int>& pi, std::vector<int>& pj);
+                 double r_min, PairBlocks& blocks, std::vector<int>& pi, std::vector<int>& pj);
 
 // Bins triangles (global ids) into the cells whose centre lies within `inflate` + half a cell
 // diagonal of the triangle. With `occupied`, only cells holding particles are kept.

@@ -62,7 +62,7 @@ void Simulation::rebuild() {
   old.j.swap(pair_j_);
   old.touch.swap(pair_touch_);
   old.hist.swap(pair_hist_);
-  build_pairs(grid_, p_, cells_, skin_, pair_blocks_, pair_i_, pair_j_);
+  build_pairs(grid_, p_, cells_, skin_, rmin, pair_blocks_, pair_i_, pair_j_);
   carry_pair_history(order, old);
   const size_t np = pair_i_.size();
   pair_touch_.assign(np, 1);  // so the first force pass clears the history of any pair apart

@@ -8,7 +8,6 @@ allowed range, before any stage has started.
 from __future__ import annotations
 
 import dataclasses
-
 import logging
 import pathlib
 

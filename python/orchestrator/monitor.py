@@ -20,6 +20,7 @@ import pathlib
 
 log = logging.getLogger("orchestrator")
 
+
 def _path(p: str, base: pathlib.Path) -> str:
     if "://" in p or not p:
         return p
