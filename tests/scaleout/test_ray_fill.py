@@ -36,10 +36,11 @@ def test_ray_fill_gives_the_local_pools_store_key_for_key(ray_cluster, local_sto
     requests = tiny_requests()
     assert _fill(tmp_path, requests) == len(requests)
     assert_same_store(local_store, tmp_path)
-    # run on both nodes: the result does not depend on where a record was simulated
+    # run on both nodes (each attempt waits until both have one): the result does not depend on
+    # where a record was simulated
     trace = tmp_path / "trace"
     trace.mkdir()
-    _fill(tmp_path / "again", requests, TracedMeasure(str(trace), str(tmp_path / "fills2"), 0.5))
+    _fill(tmp_path / "again", requests, TracedMeasure(str(trace), str(tmp_path / "fills2"), nodes=2))
     nodes = {p.name.split(".")[1] for p in trace.glob("*.done")}
     assert len(nodes) == 2
     assert_same_store(local_store, tmp_path / "again")
