@@ -53,7 +53,9 @@ rl:
   # 15 actions and 25 paid steps an episode: the 1-D experiments' entropy bonus (0.3) keeps
   # this policy near uniform; 0.03, and 2 x 20 000 episodes (1e6 steps, all served from the
   # store), until the return levels off
-  a3c: {episodes_per_process: 20000, entropy_coef: 0.03, max_grad_norm: 1.0}
+  # returns of up to ~125 make the critic's loss (~30) dwarf the policy's (~2) in the clipped
+  # shared gradient; value_coef 0.05 gives the policy its share
+  a3c: {episodes_per_process: 20000, entropy_coef: 0.03, max_grad_norm: 1.0, value_coef: 0.05}
 evaluation:
   table4: true
   random_scenarios: 20
