@@ -129,3 +129,34 @@ def test_progress_bar_and_tensorboard_scalars_show_each_episode_without_changing
         assert value == pytest.approx(sum(window) / len(window))
     assert [v for _, v in scalars["a3c/episode_return"]] == pytest.approx([float(r["return"]) for r in eps])
     assert {"losses/policy", "losses/value", "losses/total", "a3c/return_recent"} <= set(scalars)
+
+
+def test_linear_lr_schedule_falls_from_lr_to_zero_over_each_workers_budget():
+    from afrlift.control.a3c_config import scheduled_lr
+    assert scheduled_lr(1e-3, "constant", 7, 8) == 1e-3
+    assert [scheduled_lr(1e-3, "linear", e, 4) for e in range(4)] == \
+        pytest.approx([1e-3, 7.5e-4, 5e-4, 2.5e-4], rel=1e-12)
+    with pytest.raises(ValueError, match="lr_schedule = 'cosine'"):
+        A3CConfig(lr_schedule="cosine")
+
+
+@pytest.mark.parametrize("schedule, episode, factor", [("constant", 3, 1.0), ("linear", 0, 1.0),
+                                                        ("linear", 3, 0.25)])
+def test_an_update_moves_the_weights_by_the_scheduled_lr(schedule, episode, factor):
+    # Adam's first step moves each weight by lr * g / (|g| + eps): by lr itself wherever the
+    # gradient is far above eps, so the largest move of the update is the rate it used.
+    import threading
+    import numpy as np
+    from afrlift.control.a3c_worker import _Worker
+    from afrlift.control.shared_adam import SharedAdam
+    cfg = A3CConfig(processes=1, episodes_per_process=4, lr=1e-3, lr_schedule=schedule)
+    torch.manual_seed(0)
+    shared, local = ActorCritic(), ActorCritic()
+    local.load_state_dict(shared.state_dict())
+    before = [p.detach().clone() for p in shared.parameters()]
+    worker = _Worker(0, cfg, shared, SharedAdam(shared.parameters(), lr=cfg.lr),
+                     threading.Lock(), None, local, torch.Generator().manual_seed(0))
+    obs = [np.full(6, 0.5, dtype=np.float32), np.full(6, 0.2, dtype=np.float32)]
+    worker.update(obs, [1, 3], [1.0, -2.0], torch.as_tensor(obs[1]), True, episode)
+    moved = max(float((p.detach() - b).abs().max()) for p, b in zip(shared.parameters(), before))
+    assert moved == pytest.approx(1e-3 * factor, rel=1e-4)

@@ -10,6 +10,18 @@ import math
 from dataclasses import dataclass
 
 
+LR_SCHEDULES = ("constant", "linear")
+
+
+def scheduled_lr(lr: float, schedule: str, episode: int, episodes: int) -> float:
+    """The learning rate of an update in a worker's ``episode`` (0-based) of its ``episodes``:
+    ``lr`` throughout ('constant'), or falling linearly to 0 at the end of the budget
+    ('linear'; the last episode's updates use lr / episodes)."""
+    if schedule == "constant" or episodes <= 0:
+        return lr
+    return lr * max(0.0, 1.0 - episode / episodes)
+
+
 @dataclass(frozen=True)
 class A3CConfig:
     """A3C hyperparameters (defaults: the article's Table 2 where it gives a value)."""
@@ -22,6 +34,10 @@ class A3CConfig:
     """Steps per episode at most (Table 2: 25); the env's own limit applies too."""
     lr: float = 1e-3
     """Adam learning rate (Table 2)."""
+    lr_schedule: str = "constant"
+    """'constant' (the article's), or 'linear': each worker anneals its updates' learning rate
+    from ``lr`` to 0 over its episode budget (Mnih et al. 2016's A3C), so that the policy
+    training ends on is not the last few large steps' noise."""
     gamma: float = 0.99
     """Discount factor (Table 2)."""
     n_steps: int = 10
@@ -73,6 +89,9 @@ class A3CConfig:
         if self.lr <= 0 or self.max_grad_norm <= 0:
             raise ValueError(f"A3CConfig.lr = {self.lr!r} and max_grad_norm = "
                              f"{self.max_grad_norm!r} must be > 0")
+        if self.lr_schedule not in LR_SCHEDULES:
+            raise ValueError(f"A3CConfig.lr_schedule = {self.lr_schedule!r}; allowed: "
+                             f"{', '.join(repr(k) for k in LR_SCHEDULES)}")
         if self.start_method not in ("spawn", "forkserver", "fork"):
             raise ValueError(f"A3CConfig.start_method = {self.start_method!r}; allowed: "
                              f"'spawn', 'forkserver', 'fork'")

@@ -22,7 +22,7 @@ import numpy as np
 import torch
 
 from afrlift._parent_watch import watch_parent
-from afrlift.control.a3c_config import A3CConfig
+from afrlift.control.a3c_config import A3CConfig, scheduled_lr
 from afrlift.control.net import ActorCritic
 from afrlift.control.rollout import a3c_losses
 from afrlift.control.shared_adam import SharedAdam
@@ -60,9 +60,10 @@ class _Worker:
     gen: torch.Generator
     seen: set = field(default_factory=set)
 
-    def update(self, buf_obs: list, buf_act: list, buf_rew: list, obs, terminated: bool):
-        """One A3C update from the rollout buffer; returns (policy, value, total) losses and
-        the entropy."""
+    def update(self, buf_obs: list, buf_act: list, buf_rew: list, obs, terminated: bool,
+               episode: int = 0):
+        """One A3C update from the rollout buffer, in this rank's ``episode`` (which sets the
+        scheduled learning rate); returns (policy, value, total) losses and the entropy."""
         cfg, local = self.cfg, self.local
         if terminated:
             bootstrap = 0.0
@@ -75,8 +76,11 @@ class _Worker:
         local.zero_grad()
         losses.total.backward()
         torch.nn.utils.clip_grad_norm_(local.parameters(), cfg.max_grad_norm)
+        lr = scheduled_lr(cfg.lr, cfg.lr_schedule, episode, cfg.episodes_per_process)
         with self.lock:
             transfer_gradients(local, self.shared)
+            for group in self.optimizer.param_groups:   # this process's view of the groups
+                group["lr"] = lr
             self.optimizer.step()
             self.shared.zero_grad(set_to_none=True)
         local.load_state_dict(self.shared.state_dict())
@@ -123,7 +127,7 @@ class _Worker:
             self.note_state(info, new_states)
             obs = obs2
             if len(buf_rew) >= cfg.n_steps or terminated or truncated:
-                vals, entropy = self.update(buf_obs, buf_act, buf_rew, obs, terminated)
+                vals, entropy = self.update(buf_obs, buf_act, buf_rew, obs, terminated, episode)
                 updates += 1
                 loss_sums += vals
                 row.update(update=1, loss_policy=vals[0], loss_value=vals[1],
