@@ -160,3 +160,20 @@ def test_an_update_moves_the_weights_by_the_scheduled_lr(schedule, episode, fact
     worker.update(obs, [1, 3], [1.0, -2.0], torch.as_tensor(obs[1]), True, episode)
     moved = max(float((p.detach() - b).abs().max()) for p, b in zip(shared.parameters(), before))
     assert moved == pytest.approx(1e-3 * factor, rel=1e-4)
+
+
+def test_snapshots_keep_the_shared_weights_every_so_many_episodes_and_at_the_end(tmp_path):
+    from afrlift.control.selection import snapshot_episode, snapshot_paths
+    run = tmp_path / "run"
+    trainer = A3CTrainer(A3CConfig(episodes_per_process=3, seed=4, snapshot_every=2, **FAST),
+                         factory(), run)
+    trainer.train()
+    paths = snapshot_paths(run)
+    episodes = [snapshot_episode(p) for p in paths]
+    assert episodes[-1] == 6 and len(episodes) >= 2 and episodes == sorted(set(episodes))
+    assert all(b // 2 > a // 2 for a, b in zip(episodes, episodes[1:]))   # one per interval at most
+    final = torch.load(paths[-1], weights_only=True)
+    for k, v in trainer.model.state_dict().items():
+        assert torch.equal(final[k], v)
+    A3CTrainer(A3CConfig(episodes_per_process=2, seed=4, **FAST), factory(), tmp_path / "none").train()
+    assert snapshot_paths(tmp_path / "none") == []

@@ -137,6 +137,14 @@ class A3CTrainer:
         write_json(self.run_dir / "summary.json", summary)
         return summary
 
+    def snapshot(self, global_episodes: int) -> pathlib.Path:
+        """The shared weights now, kept as ``snapshots/episode_<global_episodes>.pt``."""
+        path = self.run_dir / "snapshots" / f"episode_{global_episodes:08d}.pt"
+        path.parent.mkdir(exist_ok=True)
+        with atomic_path(path) as tmp:
+            torch.save(self.model.state_dict(), tmp)
+        return path
+
     def _checkpoint(self, counter, global_steps, global_episodes, states, deaths, run_name,
                     log_bytes) -> None:
         save_checkpoint(self.checkpoint_path, self.model, self.optimizer,
@@ -182,6 +190,8 @@ class _Supervisor:
         self.procs: dict[int, mp.Process] = {}
         self.parked: set[int] = set()
         self.since_ck = 0
+        every = cfg.snapshot_every
+        self.next_snapshot = (self.global_episodes // every + 1) * every if every else None
         self.recent: collections.deque = collections.deque(maxlen=RECENT_EPISODES)
         self.scalars = ScalarLog(run_dir / "tensorboard" if cfg.tensorboard else None)
         self.bar = _episode_bar(cfg, sum(self.done_at_start)) if trainer.progress else None
@@ -269,6 +279,12 @@ class _Supervisor:
             self.trainer._checkpoint(self.counter, self.global_steps, self.global_episodes,
                                      self.states, self.deaths_before + len(self.deaths),
                                      self.run_name, {n: log.sync() for n, log in self.logs.items()})
+            # between episodes like the checkpoint, so a snapshot is of whole episodes' updates
+            if self.next_snapshot is not None and (self.global_episodes >= self.next_snapshot
+                                                   or not self.procs):
+                self.trainer.snapshot(self.global_episodes)
+                every = self.cfg.snapshot_every
+                self.next_snapshot = (self.global_episodes // every + 1) * every
         self.scalars.flush()
 
     def reap(self, rank: int, p) -> None:

@@ -53,6 +53,10 @@ class A3CConfig:
     """Hidden neurons per layer (Table 2: 32, two layers)."""
     seed: int = 0
     """Base seed; worker k uses seed + k."""
+    snapshot_every: int = 0
+    """Also keep the shared weights every this many finished episodes (all workers together)
+    in ``snapshots/episode_<n>.pt``, for model selection (:mod:`afrlift.control.selection`);
+    0: none. Training itself is unchanged."""
     checkpoint_every: int = 10
     """Checkpoint after this many finished episodes (all workers together); always at the end."""
     max_restarts: int = 3
@@ -73,7 +77,7 @@ class A3CConfig:
     def __post_init__(self) -> None:
         ints = {"processes": (1, 1024), "episodes_per_process": (0, 10**7), "max_steps": (1, 10**5),
                 "n_steps": (1, 10**5), "hidden": (1, 4096), "seed": (0, 2**31 - 1),
-                "checkpoint_every": (1, 10**7), "max_restarts": (0, 1000)}
+                "checkpoint_every": (1, 10**7), "snapshot_every": (0, 10**7), "max_restarts": (0, 1000)}
         for name, (lo, hi) in ints.items():
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or not lo <= v <= hi:

@@ -48,6 +48,10 @@ class AgentInputs:
     experiment: str = "default"
     """Names the training run when ``a3c.run_name`` is empty."""
     progress: bool = False
+    validation_contexts: tuple[ElevatorContext, ...] = ()
+    """The training contexts that score the snapshots (``a3c.snapshot_every``)."""
+    success_ratio: float = 0.95
+    """``reward.success_ratio``: the outlet share of a feasible state."""
 
 
 @dataclass(frozen=True)
@@ -68,10 +72,14 @@ class AgentResult(StageResult):
     masks_precomputed: int
     train_success_last20pct: float
     wall_s: float
+    selected: str = ""
+    """The snapshot the evaluation plays (``a3c.snapshot_every``); empty: the final weights."""
+    selection: tuple = ()
+    """Every snapshot's validation score: ``{"episode", "path", "score"}``."""
 
     @property
     def model_path(self) -> pathlib.Path:
-        return pathlib.Path(self.dir) / "model.pt"
+        return pathlib.Path(self.selected) if self.selected else pathlib.Path(self.dir) / "model.pt"
 
 
 def experience(measure: StoreMeasure, masks: RecordMasks, contexts, env: EnvConfig) -> dict:
@@ -125,14 +133,40 @@ def run(inputs: AgentInputs, config: AgentConfig, cache: Cache) -> AgentResult:
         A3CTrainer(cfg, factory, run_dir, n_actions=config.env.n_actions,
                    progress=inputs.progress).train(resume=True)
     summary = read_json(summary_path)
+    selected, selection = _select(inputs, config, factory, run_dir) if a3c.snapshot_every else ("", ())
     out = AgentResult(key=key, dir=str(run_dir), cached=cached, summary=summary,
                       masks_key=inputs.masks.key, masks_precomputed=n_masks,
                       train_success_last20pct=_success_share(run_dir / "episodes.csv"),
-                      wall_s=time.perf_counter() - t0)
+                      wall_s=time.perf_counter() - t0, selected=selected, selection=selection)
     log.info("a3c %s: %s episodes, %s env steps, %s distinct states (%s, %.1f s)", key,
              summary.get("episodes"), summary.get("env_steps"), summary.get("distinct_states"),
              "cached" if cached else "trained", out.wall_s)
     return out
+
+
+def _select(inputs: AgentInputs, config: AgentConfig, factory, run_dir: pathlib.Path):
+    """The best snapshot on the training contexts (afrlift.control.selection), kept in
+    ``selection.json`` beside them so a cached agent is not scored again."""
+    from afrlift._atomic import atomic_path
+    from afrlift.control.a3c import load_model
+    from afrlift.control.selection import greedy_score_2d, select_snapshot, snapshot_paths
+    done = read_or_missing(run_dir / "selection.json", read_json, "A3C snapshot selection")
+    if done is not None:
+        return done["selected"], tuple(done["scores"])
+    env, hidden = factory(), config.a3c.hidden
+    speeds, rates = config.env.grid(), config.env.infeed_grid()
+    paths = snapshot_paths(run_dir)
+    best, scores = select_snapshot(
+        bar(paths, inputs.progress, desc="select snapshot", unit="snapshot", leave=False),
+        lambda q: load_model(q, hidden=hidden, n_actions=config.env.n_actions),
+        lambda m: greedy_score_2d(m, env, inputs.validation_contexts, speeds, rates,
+                                  inputs.success_ratio))
+    with atomic_path(run_dir / "selection.json") as tmp:
+        tmp.write_text(json.dumps({"selected": str(best), "scores": scores}, indent=1))
+    log.info("a3c: snapshot of episode %d selected (validation score %.3f; final %.3f)",
+             next(s["episode"] for s in scores if s["path"] == str(best)),
+             max(s["score"] for s in scores), scores[-1]["score"])
+    return str(best), tuple(scores)
 
 
 def needs(plan: Plan) -> tuple[str, ...]:
@@ -141,5 +175,6 @@ def needs(plan: Plan) -> tuple[str, ...]:
 
 def inputs_for(plan: Plan, done: dict) -> tuple[AgentInputs, AgentConfig]:
     return (AgentInputs(measure(plan), reward_masks(plan, done.get("segmenter")), plan.contexts,
-                        tuple(train_states(plan)), plan.experiment, plan.progress),
+                        tuple(train_states(plan)), plan.experiment, plan.progress,
+                        plan.training_contexts, plan.reward.success_ratio),
             AgentConfig(plan.a3c, plan.env))

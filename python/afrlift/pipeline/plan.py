@@ -80,6 +80,11 @@ class Plan:
                 f"equal to rl.env.speed_min/speed_max {(e.speed_min, e.speed_max)}")
         self._check_aspect()
         self._derive_contexts()
+        # snapshots are scored greedily on the discrete training contexts' speed x infeed grids
+        require(not self.a3c.snapshot_every or (e.two_action and self.training_contexts), "",
+                "rl.a3c.snapshot_every", self.a3c.snapshot_every,
+                "0 unless the env controls the infeed too (rl.env.infeed_actions) and the "
+                "training contexts are discrete (rl.contexts.kind=discrete)")
         for k in ("sweep_step", "random_sweep_step"):
             v = getattr(self.evaluation, k)
             require(e.speed_grid - 1e-9 <= v <= e.speed_max - e.speed_min
