@@ -54,8 +54,12 @@ rl:
   # this policy near uniform; 0.03, and 2 x 20 000 episodes (1e6 steps, all served from the
   # store), until the return levels off
   # returns of up to ~125 make the critic's loss (~30) dwarf the policy's (~2) in the clipped
-  # shared gradient; value_coef 0.05 gives the policy its share
-  a3c: {episodes_per_process: 20000, entropy_coef: 0.03, max_grad_norm: 1.0, value_coef: 0.05}
+  # shared gradient; value_coef 0.05 gives the policy its share. The greedy policy changes a
+  # lot from one snapshot to the next (held at the best point in one, circling two thousand
+  # episodes later): a snapshot every 2000 episodes, and the evaluation plays the one that
+  # scores best greedily on the training contexts (afrlift.control.selection)
+  a3c: {episodes_per_process: 20000, entropy_coef: 0.03, max_grad_norm: 1.0, value_coef: 0.05,
+        snapshot_every: 2000}
 evaluation:
   table4: true
   random_scenarios: 20

@@ -332,7 +332,8 @@ class _Supervisor:
                     self.since_ck = 0
                     self.parked.clear()
                     gate[1] = gate[0]
-            elif self.since_ck >= self.cfg.checkpoint_every and self.procs:
+            elif self.procs and (self.since_ck >= self.cfg.checkpoint_every or (
+                    self.next_snapshot is not None and self.global_episodes >= self.next_snapshot)):
                 gate[0] += 1
         self.drain(0.0)
         self.checkpoint()

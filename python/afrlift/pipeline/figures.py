@@ -79,7 +79,11 @@ def agent_figures(agent: AgentResult, figs: pathlib.Path) -> list[str]:
     plots.fig20_reward(d / "steps.csv", figs / "fig20_reward.png")
     plots.fig21_22_losses(d / "episodes.csv", figs / "fig21_total_loss.png",
                           figs / "fig22_policy_value_loss.png")
-    return ["fig20_reward.png", "fig21_total_loss.png", "fig22_policy_value_loss.png"]
+    names = ["fig20_reward.png", "fig21_total_loss.png", "fig22_policy_value_loss.png"]
+    if agent.selection:
+        plots.fig_selection(agent.selection, agent.selected, figs / "a3c_selection.png")
+        names.append("a3c_selection.png")
+    return names
 
 
 # ---- evaluation (Figs. 23-26) --------------------------------------------------------------

@@ -15,7 +15,8 @@ SEGMENTER_CHECKPOINT = "segmenter/best.pt"
 """Where a run holds its segmenter's best checkpoint (a link into the cache)."""
 MONITOR_DIR, MONITOR_FIGURE = "monitor", "fig19_monitor.png"
 """Where a run holds the camera's outputs, and the name of its Fig. 19 panel in ``figures/``."""
-A3C_FILES = ("steps.csv", "episodes.csv", "summary.json", "config.json", "events.jsonl", "model.pt")
+A3C_FILES = ("steps.csv", "episodes.csv", "summary.json", "config.json", "events.jsonl", "model.pt",
+             "selection.json")
 
 
 def _segmenter(res, plan: Plan, done: dict, out: pathlib.Path) -> list[str]:
@@ -46,6 +47,8 @@ def _agent(res, plan: Plan, done: dict, out: pathlib.Path) -> list[str]:
             shutil.copyfile(d / name, a3c_out / name)
     if (d / "tensorboard").is_dir():   # rl.a3c.tensorboard: tensorboard --logdir <run>/a3c/tensorboard
         shutil.copytree(d / "tensorboard", a3c_out / "tensorboard", dirs_exist_ok=True)
+    if res.selected:   # the weights the evaluation plays
+        shutil.copyfile(res.selected, a3c_out / "selected.pt")
     return figures.agent_figures(res, out / "figures")
 
 
