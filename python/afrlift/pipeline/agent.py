@@ -153,6 +153,7 @@ def _select(inputs: AgentInputs, config: AgentConfig, factory, run_dir: pathlib.
     done = read_or_missing(run_dir / "selection.json", read_json, "A3C snapshot selection")
     if done is not None:
         return done["selected"], tuple(done["scores"])
+    t0 = time.perf_counter()
     env, hidden = factory(), config.a3c.hidden
     speeds, rates = config.env.grid(), config.env.infeed_grid()
     paths = snapshot_paths(run_dir)
@@ -163,9 +164,9 @@ def _select(inputs: AgentInputs, config: AgentConfig, factory, run_dir: pathlib.
                                   inputs.success_ratio))
     with atomic_path(run_dir / "selection.json") as tmp:
         tmp.write_text(json.dumps({"selected": str(best), "scores": scores}, indent=1))
-    log.info("a3c: snapshot of episode %d selected (validation score %.3f; final %.3f)",
-             next(s["episode"] for s in scores if s["path"] == str(best)),
-             max(s["score"] for s in scores), scores[-1]["score"])
+    log.info("a3c: snapshot of episode %d selected of %d (validation score %.3f; final %.3f; %.1f s)",
+             next(s["episode"] for s in scores if s["path"] == str(best)), len(scores),
+             max(s["score"] for s in scores), scores[-1]["score"], time.perf_counter() - t0)
     return str(best), tuple(scores)
 
 
