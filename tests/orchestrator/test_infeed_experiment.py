@@ -20,7 +20,8 @@ INFEED_TINY = [*TINY, "rl.env.speed_min=1.0", "reward.speed_min=1.0", "rl.env.sp
                "rl.env.actions=[-0.5,0.0,0.5]", "rl.env.infeed_rate_grid=0.5",
                "rl.env.infeed_actions=[-0.5,0.0,0.5]",     # infeed rates 0.5 and 1.0 m/s
                "rl.contexts.materials=[wood]", "rl.contexts.psds=[[0.55,0.4,0.05]]",
-               "rl.a3c.episodes_per_process=3", "rl.a3c.snapshot_every=2", "evaluation.table4=false",
+               "rl.a3c.episodes_per_process=3", "rl.a3c.snapshot_every=2", "rl.a3c.trainings=2",
+               "evaluation.table4=false",
                "evaluation.random_scenarios=0", "evaluation.sweep_step=0.5",
                "evaluation.random_sweep_step=0.5"]
 
@@ -80,6 +81,11 @@ def test_infeed_experiment_end_to_end_writes_mass_flows_and_the_front(tmp_path):
     assert len(scores) >= 2 and sel["scores"][-1]["episode"] == 6
     assert max(scores) == next(s["score"] for s in sel["scores"] if s["path"] == sel["selected"])
     assert st["a3c"]["selected"] == sel["selected"]
+    # two trainings (seeds 0 and 1), each in its own folder; the one played has the best snapshot
+    tr = st["a3c"]["trainings"]
+    assert [t["seed"] for t in tr] == [0, 1] and tr[0]["dir"] != tr[1]["dir"]
+    played = next(t for t in tr if t["selected"] == sel["selected"])
+    assert played["best_score"] == max(t["best_score"] for t in tr) == max(scores)
     assert (out / "a3c" / "selected.pt").read_bytes() == open(sel["selected"], "rb").read()
     assert (out / "figures" / "a3c_selection.png").stat().st_size > 1000
     text = (out / "report.html").read_text()

@@ -57,6 +57,10 @@ class A3CConfig:
     """Also keep the shared weights every this many finished episodes (all workers together)
     in ``snapshots/episode_<n>.pt``, for model selection (:mod:`afrlift.control.selection`);
     0: none. Training itself is unchanged."""
+    trainings: int = 1
+    """Independent trainings, of seeds ``seed``, ``seed + 1``, ...: with ``snapshot_every`` the
+    agent stage plays the best snapshot of them all (a training that went wrong from the start
+    has no good snapshot to select). The trainer runs one; the agent stage runs them in turn."""
     checkpoint_every: int = 10
     """Checkpoint after this many finished episodes (all workers together); always at the end."""
     max_restarts: int = 3
@@ -77,7 +81,7 @@ class A3CConfig:
     def __post_init__(self) -> None:
         ints = {"processes": (1, 1024), "episodes_per_process": (0, 10**7), "max_steps": (1, 10**5),
                 "n_steps": (1, 10**5), "hidden": (1, 4096), "seed": (0, 2**31 - 1),
-                "checkpoint_every": (1, 10**7), "snapshot_every": (0, 10**7), "max_restarts": (0, 1000)}
+                "checkpoint_every": (1, 10**7), "snapshot_every": (0, 10**7), "trainings": (1, 1000), "max_restarts": (0, 1000)}
         for name, (lo, hi) in ints.items():
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or not lo <= v <= hi:
@@ -93,6 +97,9 @@ class A3CConfig:
         if self.lr <= 0 or self.max_grad_norm <= 0:
             raise ValueError(f"A3CConfig.lr = {self.lr!r} and max_grad_norm = "
                              f"{self.max_grad_norm!r} must be > 0")
+        if self.seed + self.trainings - 1 > 2**31 - 1:
+            raise ValueError(f"A3CConfig.seed = {self.seed!r} with trainings = {self.trainings!r}: "
+                             f"the last training's seed must be <= 2**31 - 1")
         if self.lr_schedule not in LR_SCHEDULES:
             raise ValueError(f"A3CConfig.lr_schedule = {self.lr_schedule!r}; allowed: "
                              f"{', '.join(repr(k) for k in LR_SCHEDULES)}")

@@ -32,8 +32,9 @@ NAME = "a3c"
 log = logging.getLogger("afrlift.pipeline")
 
 A3C_NON_RESULT_KEYS = ("run_name", "log_every_step", "checkpoint_every", "lock_timeout_s",
-                       "max_restarts", "start_method", "tensorboard")
-"""A3CConfig fields that are not part of the agent's key."""
+                       "max_restarts", "start_method", "tensorboard", "trainings")
+"""A3CConfig fields that are not part of a training's key (``trainings`` counts trainings, each
+keyed by its own seed)."""
 
 
 @dataclass(frozen=True)
@@ -76,6 +77,8 @@ class AgentResult(StageResult):
     """The snapshot the evaluation plays (``a3c.snapshot_every``); empty: the final weights."""
     selection: tuple = ()
     """Every snapshot's validation score: ``{"episode", "path", "score"}``."""
+    trainings: tuple = ()
+    """Each training (``a3c.trainings``): seed, key, dir, cached, selected, best_score."""
 
     @property
     def model_path(self) -> pathlib.Path:
@@ -109,7 +112,6 @@ def _success_share(episodes_csv: pathlib.Path) -> float:
 
 def run(inputs: AgentInputs, config: AgentConfig, cache: Cache) -> AgentResult:
     from afrlift.control import EnvFactory
-    from afrlift.control.a3c import A3CTrainer, load_model
     t0 = time.perf_counter()
     n_masks = 0
     for ctx, v in bar(inputs.mask_states, inputs.progress, desc=f"masks ({inputs.masks.source})",
@@ -118,6 +120,32 @@ def run(inputs: AgentInputs, config: AgentConfig, cache: Cache) -> AgentResult:
             inputs.masks(inputs.measure(ctx, v))
             n_masks += 1
     factory = EnvFactory(inputs.measure, inputs.masks, inputs.contexts, config.env)
+    a3c = config.a3c
+    runs = [_train(inputs, dataclasses.replace(config, a3c=dataclasses.replace(a3c, seed=a3c.seed + k)),
+                   cache, factory) for k in range(a3c.trainings)]
+    # the training whose best snapshot scores highest (the first of equal ones)
+    best = max(range(len(runs)), key=lambda k: (max((s["score"] for s in runs[k]["selection"]),
+                                                    default=0.0), -k))
+    r = runs[best]
+    out = AgentResult(key=r["key"], dir=str(r["dir"]), cached=all(x["cached"] for x in runs),
+                      summary=r["summary"], masks_key=inputs.masks.key, masks_precomputed=n_masks,
+                      train_success_last20pct=_success_share(r["dir"] / "episodes.csv"),
+                      wall_s=time.perf_counter() - t0, selected=r["selected"],
+                      selection=r["selection"],
+                      trainings=tuple({"seed": x["seed"], "key": x["key"], "dir": str(x["dir"]),
+                                       "cached": x["cached"], "selected": x["selected"],
+                                       "best_score": max((s["score"] for s in x["selection"]),
+                                                         default=float("nan"))} for x in runs))
+    if len(runs) > 1:
+        log.info("a3c: training %d of %d (seed %d) has the best snapshot", best + 1, len(runs),
+                 r["seed"])
+    return out
+
+
+def _train(inputs: AgentInputs, config: AgentConfig, cache: Cache, factory) -> dict:
+    """One training (cached by its key) and, with ``snapshot_every``, its best snapshot."""
+    from afrlift.control.a3c import A3CTrainer, load_model
+    t0 = time.perf_counter()
     key = agent_key(inputs, config, cache)
     run_dir = cache.dir("a3c", key)
     summary_path = run_dir / "summary.json"
@@ -134,14 +162,11 @@ def run(inputs: AgentInputs, config: AgentConfig, cache: Cache) -> AgentResult:
                    progress=inputs.progress).train(resume=True)
     summary = read_json(summary_path)
     selected, selection = _select(inputs, config, factory, run_dir) if a3c.snapshot_every else ("", ())
-    out = AgentResult(key=key, dir=str(run_dir), cached=cached, summary=summary,
-                      masks_key=inputs.masks.key, masks_precomputed=n_masks,
-                      train_success_last20pct=_success_share(run_dir / "episodes.csv"),
-                      wall_s=time.perf_counter() - t0, selected=selected, selection=selection)
     log.info("a3c %s: %s episodes, %s env steps, %s distinct states (%s, %.1f s)", key,
              summary.get("episodes"), summary.get("env_steps"), summary.get("distinct_states"),
-             "cached" if cached else "trained", out.wall_s)
-    return out
+             "cached" if cached else "trained", time.perf_counter() - t0)
+    return {"seed": a3c.seed, "key": key, "dir": run_dir, "cached": cached, "summary": summary,
+            "selected": selected, "selection": selection}
 
 
 def _select(inputs: AgentInputs, config: AgentConfig, factory, run_dir: pathlib.Path):

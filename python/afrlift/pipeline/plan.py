@@ -85,6 +85,9 @@ class Plan:
                 "rl.a3c.snapshot_every", self.a3c.snapshot_every,
                 "0 unless the env controls the infeed too (rl.env.infeed_actions) and the "
                 "training contexts are discrete (rl.contexts.kind=discrete)")
+        require(self.a3c.trainings == 1 or self.a3c.snapshot_every > 0, "", "rl.a3c.trainings",
+                self.a3c.trainings, "1 unless rl.a3c.snapshot_every > 0 (the trainings are "
+                "compared by their snapshots' scores)")
         for k in ("sweep_step", "random_sweep_step"):
             v = getattr(self.evaluation, k)
             require(e.speed_grid - 1e-9 <= v <= e.speed_max - e.speed_min
