@@ -57,9 +57,11 @@ rl:
   # shared gradient; value_coef 0.05 gives the policy its share. The greedy policy changes a
   # lot from one snapshot to the next (held at the best point in one, circling two thousand
   # episodes later): a snapshot every 2000 episodes, and the evaluation plays the one that
-  # scores best greedily on the training contexts (afrlift.control.selection)
+  # scores best greedily on the training contexts (afrlift.control.selection); and one training
+  # in two or three goes wrong from the start (no snapshot scores above 0.25), so three
+  # trainings (seeds 0, 1, 2) and the best snapshot of all
   a3c: {episodes_per_process: 20000, entropy_coef: 0.03, max_grad_norm: 1.0, value_coef: 0.05,
-        snapshot_every: 2000}
+        snapshot_every: 2000, trainings: 3}
 evaluation:
   table4: true
   random_scenarios: 20

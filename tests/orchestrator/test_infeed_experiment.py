@@ -90,3 +90,4 @@ def test_infeed_experiment_end_to_end_writes_mass_flows_and_the_front(tmp_path):
     assert (out / "figures" / "a3c_selection.png").stat().st_size > 1000
     text = (out / "report.html").read_text()
     assert "belt speed and infeed rate" in text and "front_wood.png" in text
+    assert "a3c_selection.png" in text and "The evaluation plays the snapshot of episode" in text

@@ -48,6 +48,8 @@ FIGURE_CAPTIONS = {
                      "window and red region; the window after the homography; the segmenter's mask",
     "fig20": "Fig. 20: earned reward during training", "fig21": "Fig. 21: overall loss",
     "fig22": "Fig. 22: policy and value loss", "fig23": "Fig. 23: wood evaluation trace",
+    "a3c_selection": "The training's snapshots scored greedily on the training contexts; the "
+                     "evaluation plays the starred one",
     "fig24": "Fig. 24: wood evaluation snapshots (reward window green, red region red)",
     "fig25": "Fig. 25: paper evaluation trace", "fig26": "Fig. 26: paper evaluation snapshots",
     "front": "Outlet share against delivered mass flow over the 2-D sweep grid, with the "
@@ -198,7 +200,19 @@ def _rl(plan: Plan, a3c, results: dict) -> str:
              "Table 2: RL training specifications"),
         _contexts(plan), _agents(plan, results),
         f"<p class='note'>A3C: {s.get('episodes')} episodes, {s.get('env_steps')} env steps, "
-        f"{s.get('optimizer_steps')} optimizer steps, {s.get('worker_deaths')} worker deaths.</p>"])
+        f"{s.get('optimizer_steps')} optimizer steps, {s.get('worker_deaths')} worker deaths.</p>",
+        _selection_note(a3c)])
+
+
+def _selection_note(a3c) -> str:
+    """Which snapshot of which training the evaluation plays (``rl.a3c.snapshot_every``)."""
+    if not a3c.selected:
+        return ""
+    best = next(x for x in a3c.selection if x["path"] == a3c.selected)
+    runs = "; ".join(f"seed {t['seed']}: best {t['best_score']:.2f}" for t in a3c.trainings)
+    return (f"<p class='note'>The evaluation plays the snapshot of episode {best['episode']} "
+            f"(validation score {best['score']:.2f} on the training contexts; final weights "
+            f"{a3c.selection[-1]['score']:.2f}). Trainings: {html.escape(runs)}.</p>")
 
 
 AGENT_COLS = (Col("agent", "Agent"), Col("budget", "Training budget"),
