@@ -1,5 +1,7 @@
 """A3C across processes: learns a known problem, survives dead workers, resumes from checkpoints."""
 import json
+import time
+from dataclasses import dataclass
 
 import pytest
 import torch
@@ -14,6 +16,23 @@ from afrlift.control.net import ActorCritic
 
 SMALL = dict(processes=2, checkpoint_every=2)
 FAST = dict(SMALL, start_method="fork")  # bookkeeping tests; the default 'spawn' is used below
+
+
+@dataclass(frozen=True)
+class SlowFactory:
+    """Env factory whose envs take ``pause_s`` per step (a stand-in for a slow simulation)."""
+
+    base: object
+    pause_s: float
+
+    def __call__(self):
+        import gymnasium as gym
+
+        class Slow(gym.Wrapper):
+            def step(inner, action):
+                time.sleep(self.pause_s)
+                return inner.env.step(action)
+        return Slow(self.base())
 
 
 def factory(**kw):
@@ -165,8 +184,10 @@ def test_an_update_moves_the_weights_by_the_scheduled_lr(schedule, episode, fact
 def test_snapshots_keep_the_shared_weights_every_so_many_episodes_and_at_the_end(tmp_path):
     from afrlift.control.selection import snapshot_episode, snapshot_paths
     run = tmp_path / "run"
-    trainer = A3CTrainer(A3CConfig(episodes_per_process=3, seed=4, snapshot_every=2, **FAST),
-                         factory(), run)
+    # episodes of 6 steps at 30 ms a step, so the parent asks for the pause of a snapshot well
+    # before the workers have finished their budget, however loaded the machine
+    trainer = A3CTrainer(A3CConfig(episodes_per_process=3, seed=4, snapshot_every=2, max_steps=6,
+                                   **FAST), SlowFactory(factory(), 0.03), run)
     trainer.train()
     paths = snapshot_paths(run)
     episodes = [snapshot_episode(p) for p in paths]
