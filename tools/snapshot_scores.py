@@ -58,7 +58,7 @@ def main() -> None:
     print(f"training seed {a3c.seed}: {run_dir}")
     print("| episode | validation score | goal, random scenarios | cycles |\n|---|---|---|---|")
     for s in scores:
-        ev_in, ev_cfg = evaluation.inputs_for(plan, {"a3c": dataclasses.replace(base, selected=s["path"])})
+        ev_in, ev_cfg = evaluation.inputs_for(plan, {"a3c": dataclasses.replace(base, selected=str(run_dir / s["path"]))})
         m = evaluation_2d.run_2d(ev_in, ev_cfg).metrics
         rows.append({"episode": s["episode"], "validation_score": s["score"],
                      "random_goal": m["random_goal"], "random_scenarios": m["random_scenarios"],

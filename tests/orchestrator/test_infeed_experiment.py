@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import pathlib
 
 from omegaconf import OmegaConf
 
@@ -80,13 +81,13 @@ def test_infeed_experiment_end_to_end_writes_mass_flows_and_the_front(tmp_path):
     scores = [s["score"] for s in sel["scores"]]
     assert len(scores) >= 2 and sel["scores"][-1]["episode"] == 6
     assert max(scores) == next(s["score"] for s in sel["scores"] if s["path"] == sel["selected"])
-    assert st["a3c"]["selected"] == sel["selected"]
+    assert st["a3c"]["selected"] == str(pathlib.Path(st["a3c"]["dir"]) / sel["selected"])
     # two trainings (seeds 0 and 1), each in its own folder; the one played has the best snapshot
     tr = st["a3c"]["trainings"]
     assert [t["seed"] for t in tr] == [0, 1] and tr[0]["dir"] != tr[1]["dir"]
-    played = next(t for t in tr if t["selected"] == sel["selected"])
+    played = next(t for t in tr if t["selected"] == st["a3c"]["selected"])
     assert played["best_score"] == max(t["best_score"] for t in tr) == max(scores)
-    assert (out / "a3c" / "selected.pt").read_bytes() == open(sel["selected"], "rb").read()
+    assert (out / "a3c" / "selected.pt").read_bytes() == pathlib.Path(st["a3c"]["selected"]).read_bytes()
     assert (out / "figures" / "a3c_selection.png").stat().st_size > 1000
     text = (out / "report.html").read_text()
     assert "belt speed and infeed rate" in text and "front_wood.png" in text

@@ -171,28 +171,31 @@ def _train(inputs: AgentInputs, config: AgentConfig, cache: Cache, factory) -> d
 
 def _select(inputs: AgentInputs, config: AgentConfig, factory, run_dir: pathlib.Path):
     """The best snapshot on the training contexts (afrlift.control.selection), kept in
-    ``selection.json`` beside them so a cached agent is not scored again."""
+    ``selection.json`` beside them (paths relative to ``run_dir``, so the cache can move) so a
+    cached agent is not scored again; returns its absolute path and every snapshot's score."""
     from afrlift._atomic import atomic_path
     from afrlift.control.a3c import load_model
     from afrlift.control.selection import greedy_score_2d, select_snapshot, snapshot_paths
     done = read_or_missing(run_dir / "selection.json", read_json, "A3C snapshot selection")
-    if done is not None:
-        return done["selected"], tuple(done["scores"])
-    t0 = time.perf_counter()
-    env, hidden = factory(), config.a3c.hidden
-    speeds, rates = config.env.grid(), config.env.infeed_grid()
-    paths = snapshot_paths(run_dir)
-    best, scores = select_snapshot(
-        bar(paths, inputs.progress, desc="select snapshot", unit="snapshot", leave=False),
-        lambda q: load_model(q, hidden=hidden, n_actions=config.env.n_actions),
-        lambda m: greedy_score_2d(m, env, inputs.validation_contexts, speeds, rates,
-                                  inputs.success_ratio))
-    with atomic_path(run_dir / "selection.json") as tmp:
-        tmp.write_text(json.dumps({"selected": str(best), "scores": scores}, indent=1))
-    log.info("a3c: snapshot of episode %d selected of %d (validation score %.3f; final %.3f; %.1f s)",
-             next(s["episode"] for s in scores if s["path"] == str(best)), len(scores),
-             max(s["score"] for s in scores), scores[-1]["score"], time.perf_counter() - t0)
-    return str(best), tuple(scores)
+    if done is None:
+        t0 = time.perf_counter()
+        env, hidden = factory(), config.a3c.hidden
+        speeds, rates = config.env.grid(), config.env.infeed_grid()
+        best, scores = select_snapshot(
+            bar(snapshot_paths(run_dir), inputs.progress, desc="select snapshot", unit="snapshot",
+                leave=False),
+            lambda q: load_model(q, hidden=hidden, n_actions=config.env.n_actions),
+            lambda m: greedy_score_2d(m, env, inputs.validation_contexts, speeds, rates,
+                                      inputs.success_ratio))
+        rel = lambda q: pathlib.Path(q).relative_to(run_dir).as_posix()  # noqa: E731
+        done = {"selected": rel(best), "scores": [{**x, "path": rel(x["path"])} for x in scores]}
+        with atomic_path(run_dir / "selection.json") as tmp:
+            tmp.write_text(json.dumps(done, indent=1))
+        log.info("a3c: snapshot of episode %d selected of %d (validation score %.3f; final %.3f; "
+                 "%.1f s)", next(x["episode"] for x in done["scores"] if x["path"] == done["selected"]),
+                 len(scores), max(x["score"] for x in scores), scores[-1]["score"],
+                 time.perf_counter() - t0)
+    return str(run_dir / done["selected"]), tuple(done["scores"])
 
 
 def needs(plan: Plan) -> tuple[str, ...]:
