@@ -151,15 +151,15 @@ def write_table(rows: Sequence[dict], csv_path: str | os.PathLike, html_path: st
     return [csv_path, html_path]
 
 
-def fig_selection(scores: Sequence[dict], selected: str, path: str | os.PathLike) -> pathlib.Path:
-    """The validation score of every snapshot against its episode, the selected one (a path
-    with the same file name as one of ``scores``' paths) marked."""
+def fig_selection(scores: Sequence[dict], selected: dict, path: str | os.PathLike) -> pathlib.Path:
+    """The validation score of every snapshot against its episode, the ``selected`` entry of
+    ``scores`` marked."""
     ep = np.array([s["episode"] for s in scores], dtype=float)
     sc = np.array([s["score"] for s in scores], dtype=float)
     fig, ax = plt.subplots(figsize=(7, 3.2))
     ax.plot(ep, sc, "o-", ms=4)
-    k = [pathlib.Path(s["path"]).name for s in scores].index(pathlib.Path(selected).name)
-    ax.plot(ep[k], sc[k], "*", ms=14, color="tab:red", label=f"selected: episode {int(ep[k])}")
+    ax.plot(selected["episode"], selected["score"], "*", ms=14, color="tab:red",
+            label=f"selected: episode {selected['episode']}")
     ax.set(xlabel="episode (all workers)", ylabel="validation score", ylim=(-0.02, 1.02),
            title="Snapshots scored greedily on the training contexts")
     ax.legend(loc="lower right")

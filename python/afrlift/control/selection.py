@@ -37,26 +37,42 @@ def snapshot_episode(path: str | pathlib.Path) -> int:
     return int(m.group(1))
 
 
+class GreedyValidation2D:
+    """The validation of the module docstring as a callable ``score(model) -> float``: each
+    context's best feasible flow on its grid is found once, then every model is played from
+    each start speed at the context's infeed rate."""
+
+    def __init__(self, env, contexts: Sequence, speeds: Sequence[float], rates: Sequence[float],
+                 success_ratio: float = 0.95, tolerance: float = 0.10) -> None:
+        from afrlift.control.baselines_2d import brute_force_sweep_2d
+        if len(contexts) == 0 or len(speeds) == 0:
+            raise ValueError(f"greedy_score_2d needs contexts and speeds, got {len(contexts)} "
+                             f"contexts and {len(speeds)} speeds")
+        self.env, self.contexts, self.speeds = env, list(contexts), [float(v) for v in speeds]
+        self.success_ratio, self.tolerance = success_ratio, tolerance
+        evaluator = env.unwrapped.evaluator
+        self.best = [brute_force_sweep_2d(evaluator, ctx, speeds, rates).best_mass_flow
+                     for ctx in self.contexts]
+
+    def __call__(self, model) -> float:
+        from afrlift.control.evaluate import Scenario
+        from afrlift.control.evaluate_2d import run_greedy_2d
+        met = []
+        for k, (ctx, best) in enumerate(zip(self.contexts, self.best)):
+            for v in self.speeds:
+                tr = run_greedy_2d(model, self.env, Scenario(f"validation_{k}", ctx, v))
+                met.append(bool(tr.success and tr.outlet_share[-1] >= self.success_ratio
+                                and np.isfinite(best)
+                                and tr.mass_flow[-1] >= (1 - self.tolerance) * best))
+        return float(np.mean(met))
+
+
 def greedy_score_2d(model, env, contexts: Sequence, speeds: Sequence[float],
                     rates: Sequence[float], success_ratio: float = 0.95,
                     tolerance: float = 0.10) -> float:
     """Share of greedy episodes (each context x each start speed, at the context's infeed
     rate) that meet the goal on the context's own speed x infeed grid (see the module)."""
-    from afrlift.control.baselines_2d import brute_force_sweep_2d
-    from afrlift.control.evaluate import Scenario
-    from afrlift.control.evaluate_2d import run_greedy_2d
-    if len(contexts) == 0 or len(speeds) == 0:
-        raise ValueError(f"greedy_score_2d needs contexts and speeds, got {len(contexts)} "
-                         f"contexts and {len(speeds)} speeds")
-    evaluator = env.unwrapped.evaluator
-    met = []
-    for k, ctx in enumerate(contexts):
-        best = brute_force_sweep_2d(evaluator, ctx, speeds, rates).best_mass_flow
-        for v in speeds:
-            tr = run_greedy_2d(model, env, Scenario(f"validation_{k}", ctx, float(v)))
-            met.append(bool(tr.success and tr.outlet_share[-1] >= success_ratio
-                            and np.isfinite(best) and tr.mass_flow[-1] >= (1 - tolerance) * best))
-    return float(np.mean(met))
+    return GreedyValidation2D(env, contexts, speeds, rates, success_ratio, tolerance)(model)
 
 
 def select_snapshot(paths: Sequence[pathlib.Path], load: Callable, score: Callable

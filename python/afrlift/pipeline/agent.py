@@ -81,6 +81,13 @@ class AgentResult(StageResult):
     """Each training (``a3c.trainings``): seed, key, dir, cached, selected, best_score."""
 
     @property
+    def selected_snapshot(self) -> dict | None:
+        """The ``selection`` entry of the snapshot played (None without selection)."""
+        name = pathlib.Path(self.selected).name
+        return next((x for x in self.selection if pathlib.Path(x["path"]).name == name), None) \
+            if self.selected else None
+
+    @property
     def model_path(self) -> pathlib.Path:
         return pathlib.Path(self.selected) if self.selected else pathlib.Path(self.dir) / "model.pt"
 
@@ -124,8 +131,7 @@ def run(inputs: AgentInputs, config: AgentConfig, cache: Cache) -> AgentResult:
     runs = [_train(inputs, dataclasses.replace(config, a3c=dataclasses.replace(a3c, seed=a3c.seed + k)),
                    cache, factory) for k in range(a3c.trainings)]
     # the training whose best snapshot scores highest (the first of equal ones)
-    best = max(range(len(runs)), key=lambda k: (max((s["score"] for s in runs[k]["selection"]),
-                                                    default=0.0), -k))
+    best = max(range(len(runs)), key=lambda k: (_best_score(runs[k], 0.0), -k))
     r = runs[best]
     out = AgentResult(key=r["key"], dir=str(r["dir"]), cached=all(x["cached"] for x in runs),
                       summary=r["summary"], masks_key=inputs.masks.key, masks_precomputed=n_masks,
@@ -134,12 +140,15 @@ def run(inputs: AgentInputs, config: AgentConfig, cache: Cache) -> AgentResult:
                       selection=r["selection"],
                       trainings=tuple({"seed": x["seed"], "key": x["key"], "dir": str(x["dir"]),
                                        "cached": x["cached"], "selected": x["selected"],
-                                       "best_score": max((s["score"] for s in x["selection"]),
-                                                         default=float("nan"))} for x in runs))
+                                       "best_score": _best_score(x, float("nan"))} for x in runs))
     if len(runs) > 1:
         log.info("a3c: training %d of %d (seed %d) has the best snapshot", best + 1, len(runs),
                  r["seed"])
     return out
+
+
+def _best_score(training: dict, default: float) -> float:
+    return max((s["score"] for s in training["selection"]), default=default)
 
 
 def _train(inputs: AgentInputs, config: AgentConfig, cache: Cache, factory) -> dict:
@@ -175,18 +184,17 @@ def _select(inputs: AgentInputs, config: AgentConfig, factory, run_dir: pathlib.
     cached agent is not scored again; returns its absolute path and every snapshot's score."""
     from afrlift._atomic import atomic_path
     from afrlift.control.a3c import load_model
-    from afrlift.control.selection import greedy_score_2d, select_snapshot, snapshot_paths
+    from afrlift.control.selection import GreedyValidation2D, select_snapshot, snapshot_paths
     done = read_or_missing(run_dir / "selection.json", read_json, "A3C snapshot selection")
     if done is None:
         t0 = time.perf_counter()
-        env, hidden = factory(), config.a3c.hidden
-        speeds, rates = config.env.grid(), config.env.infeed_grid()
+        hidden = config.a3c.hidden
+        score = GreedyValidation2D(factory(), inputs.validation_contexts, config.env.grid(),
+                                   config.env.infeed_grid(), inputs.success_ratio)
         best, scores = select_snapshot(
             bar(snapshot_paths(run_dir), inputs.progress, desc="select snapshot", unit="snapshot",
                 leave=False),
-            lambda q: load_model(q, hidden=hidden, n_actions=config.env.n_actions),
-            lambda m: greedy_score_2d(m, env, inputs.validation_contexts, speeds, rates,
-                                      inputs.success_ratio))
+            lambda q: load_model(q, hidden=hidden, n_actions=config.env.n_actions), score)
         rel = lambda q: pathlib.Path(q).relative_to(run_dir).as_posix()  # noqa: E731
         done = {"selected": rel(best), "scores": [{**x, "path": rel(x["path"])} for x in scores]}
         with atomic_path(run_dir / "selection.json") as tmp:

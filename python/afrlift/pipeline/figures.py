@@ -81,7 +81,7 @@ def agent_figures(agent: AgentResult, figs: pathlib.Path) -> list[str]:
                           figs / "fig22_policy_value_loss.png")
     names = ["fig20_reward.png", "fig21_total_loss.png", "fig22_policy_value_loss.png"]
     if agent.selection:
-        plots.fig_selection(agent.selection, agent.selected, figs / "a3c_selection.png")
+        plots.fig_selection(agent.selection, agent.selected_snapshot, figs / "a3c_selection.png")
         names.append("a3c_selection.png")
     return names
 

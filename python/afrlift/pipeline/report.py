@@ -206,10 +206,9 @@ def _rl(plan: Plan, a3c, results: dict) -> str:
 
 def _selection_note(a3c) -> str:
     """Which snapshot of which training the evaluation plays (``rl.a3c.snapshot_every``)."""
-    if not a3c.selected:
+    best = a3c.selected_snapshot
+    if best is None:
         return ""
-    name = pathlib.Path(a3c.selected).name
-    best = next(x for x in a3c.selection if pathlib.Path(x["path"]).name == name)
     runs = "; ".join(f"seed {t['seed']}: best {t['best_score']:.2f}" for t in a3c.trainings)
     return (f"<p class='note'>The evaluation plays the snapshot of episode {best['episode']} "
             f"(validation score {best['score']:.2f} on the training contexts; final weights "
