@@ -40,10 +40,15 @@ rl:
     # a setpoint change costs 0.1 (against >= 2 for any feasible step, and the throughput
     # term q in [0, 1]): holding the best feasible point pays more than circling among them
     change_cost: 0.1
+    # the observation carries the outlet share the camera measures at the current setpoint
+    # (7 entries): a policy told only the PSD maps it to a setpoint blind, and holds one that
+    # fails for a PSD between two it trained on; with the share it can see the failure (it
+    # leaves such a state in two trainings of six, docs/control.md)
+    observe_outcome: true
   contexts:
     materials: [wood, paper]
-    # the observation carries the PSD but no outcome, so the policy maps a PSD to its operating
-    # point and must have seen PSDs all over the simplex: three of experiment control's (coarse,
+    # the policy maps a PSD (and the share it measures) to its operating point, so it must
+    # have seen PSDs all over the simplex: three of experiment control's (coarse,
     # fine, fine-heavy without coarse), then seven more by farthest-point sampling of the 5 % grid
     # among the PSDs >= 0.1 from every evaluation PSD (so the 20 random scenarios stay the draws
     # of the three): the three corners' neighbourhood, an even mix, and the mixes without middle
@@ -54,14 +59,18 @@ rl:
   # this policy near uniform; 0.03, and 2 x 20 000 episodes (1e6 steps, all served from the
   # store), until the return levels off
   # returns of up to ~125 make the critic's loss (~30) dwarf the policy's (~2) in the clipped
-  # shared gradient; value_coef 0.05 gives the policy its share. The greedy policy changes a
-  # lot from one snapshot to the next (held at the best point in one, circling two thousand
-  # episodes later): a snapshot every 2000 episodes, and the evaluation plays the one that
-  # scores best greedily on the training contexts (afrlift.control.selection); and one training
-  # in two or three goes wrong from the start (no snapshot scores above 0.25), so three
-  # trainings (seeds 0, 1, 2) and the best snapshot of all
+  # shared gradient; value_coef 0.05 gives the policy its share.
+  # gamma 0.9, not Table 2's 0.99: an episode is truncated (not ended) after 25 steps, so the
+  # critic learns a state's bootstrapped value r / (1 - gamma), ~500 at 0.99 for the ~5 that a
+  # feasible step pays. Adam takes thousands of updates to lift it there, and meanwhile every
+  # sampled action's advantage is large and positive: the policy turns deterministic on what it
+  # sampled first (four trainings of six at 0.99, mostly a +-0.3 m/s circle at the 1.0 m/s
+  # feed). At 0.9 the value is ~50, a horizon of ~10 steps for at most 6 moves across the grid.
+  # The greedy policy still changes from one snapshot to the next: a snapshot every 2000
+  # episodes, and the evaluation plays the one that scores best greedily on the training
+  # contexts (afrlift.control.selection), of three trainings (seeds 0, 1, 2)
   a3c: {episodes_per_process: 20000, entropy_coef: 0.03, max_grad_norm: 1.0, value_coef: 0.05,
-        snapshot_every: 2000, trainings: 3}
+        gamma: 0.9, snapshot_every: 2000, trainings: 3}
 evaluation:
   table4: true
   random_scenarios: 20

@@ -93,3 +93,20 @@ def test_change_cost_is_taken_off_a_step_that_changes_the_setpoint_only():
     assert env.context.infeed_rate == 1.0 and r_clip == pytest.approx(r_hold)
     with pytest.raises(ValueError, match="change_cost"):
         EnvConfig(change_cost=-0.1)
+
+
+def test_observe_outcome_appends_the_outlet_share_of_the_state_the_env_is_in():
+    seen = EnvConfig(infeed_actions=(-0.25, 0.0, 0.25), end_at_success=False, observe_outcome=True,
+                     reward=RewardConfig(throughput_weight=1.0))
+    env = make(seen)
+    assert seen.n_obs == 7 and TWO.n_obs == 6 and env.observation_space.shape == (7,)
+    check_env(env, skip_render_check=True)
+    # the known table: outlet share 1 - 0.3 |v - v_opt(v_f)|, v_opt = 0.8 + 0.4 v_f
+    obs, _ = env.reset(options={"context": WOOD, "speed": 2.0, "infeed_rate": 0.5})
+    assert obs[6] == pytest.approx(1 - 0.3 * abs(2.0 - 1.0))       # measured at the start
+    assert np.array_equal(obs[:6], make().reset(
+        options={"context": WOOD, "speed": 2.0, "infeed_rate": 0.5})[0])
+    obs, *_, info = env.step(1)                                     # -0.25 m/s: 1.75 m/s
+    assert obs[6] == pytest.approx(1 - 0.3 * abs(1.75 - 1.0)) == pytest.approx(info["outlet_share"])
+    with pytest.raises(ValueError, match="observe_outcome"):
+        EnvConfig(observe_outcome="yes")

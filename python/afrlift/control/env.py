@@ -35,7 +35,12 @@ Observation space: ``Box(0, 1, (6,), float32)``
     3    PSD r = 0.03 m      mass fraction                                0-1
     4    PSD r = 0.015 m     mass fraction                                0-1
     5    PSD r = 0.005 m     mass fraction                                0-1
+    6    outlet share        m_o / m_i of the current state               0-1
     ===  ==================  ===========================================  =========
+
+Entry 6 only with ``EnvConfig.observe_outcome`` (``Box(0, 1, (7,))``): what the camera
+measures at the current setpoint (the start state is measured at reset), so the policy acts on
+the outcome it sees as well as on the PSD it is told.
 
 Rewards: Equation (1) of the state reached (:mod:`afrlift.reward.equation1`): +2 when
 m_o >= 0.95 m_i; -2 + share when more than 30 % of the window's material is in the red region;
@@ -123,6 +128,11 @@ class EnvConfig:
     article's). With ``end_at_success`` False every feasible state pays each step, so without it
     a policy may circle among feasible states as well as hold one; a setpoint change costs the
     plant a transient, and this cost makes holding the best point the best return."""
+    observe_outcome: bool = False
+    """Append the outlet share m_o / m_i of the current state to the observation (entry 6; the
+    start state is measured at reset): the feedback a controller has from the camera, so the
+    policy can leave a setpoint it sees failing instead of mapping the PSD to a setpoint blind.
+    False: the article's 6 entries."""
 
     def __post_init__(self) -> None:
         acts = tuple(float(a) for a in self.actions)
@@ -178,6 +188,9 @@ class EnvConfig:
                                  f"be a non-empty list within [{self.infeed_rate_min}, "
                                  f"{self.infeed_rate_max}] m/s")
             object.__setattr__(self, "start_infeed_rates", rs)
+        if not isinstance(self.observe_outcome, bool):
+            raise ValueError(f"EnvConfig.observe_outcome = {self.observe_outcome!r} must be true or "
+                             f"false")
         if not isinstance(self.end_at_success, bool):
             raise ValueError(f"EnvConfig.end_at_success = {self.end_at_success!r} must be true or false")
         if not (isinstance(self.change_cost, (int, float)) and not isinstance(self.change_cost, bool)
@@ -188,6 +201,11 @@ class EnvConfig:
     def two_action(self) -> bool:
         """True when the infeed rate is controlled too."""
         return bool(self.infeed_actions)
+
+    @property
+    def n_obs(self) -> int:
+        """Entries of the observation: 6, and the outlet share with ``observe_outcome``."""
+        return 7 if self.observe_outcome else 6
 
     @property
     def n_actions(self) -> int:
@@ -246,11 +264,12 @@ class BucketElevatorEnv(gym.Env):
         self.evaluator = StateEvaluator(measure, masks, self.config.reward)
         self.render_mode = None
         self.action_space = spaces.Discrete(self.config.n_actions)
-        self.observation_space = spaces.Box(0.0, 1.0, shape=(6,), dtype=np.float32)
+        self.observation_space = spaces.Box(0.0, 1.0, shape=(self.config.n_obs,), dtype=np.float32)
         self.context: ElevatorContext | None = None
         self.speed = float("nan")
         self.steps = 0
         self.last: StepOutcome | None = None
+        self.observed_share = float("nan")
 
     # ---- observation and info in one place ------------------------------------------------
     def _get_obs(self) -> np.ndarray:
@@ -262,6 +281,8 @@ class BucketElevatorEnv(gym.Env):
         obs = np.array([(self.speed - c.speed_min) / (c.speed_max - c.speed_min), mat,
                         (ctx.infeed_rate - c.infeed_min) / (c.infeed_max - c.infeed_min),
                         *ctx.psd], dtype=np.float32)
+        if c.observe_outcome:
+            obs = np.append(obs, np.float32(np.nan_to_num(self.observed_share, nan=0.0)))
         return np.clip(obs, 0.0, 1.0)
 
     def _get_info(self) -> dict:
@@ -303,6 +324,8 @@ class BucketElevatorEnv(gym.Env):
         self.speed = self.config.snap(speed)
         self.steps = 0
         self.last = None
+        if self.config.observe_outcome:
+            self.observed_share = self.evaluator(self.context, self.speed).outlet_share
         return self._get_obs(), self._get_info()
 
     def step(self, action):
@@ -318,6 +341,7 @@ class BucketElevatorEnv(gym.Env):
             rate = self.config.snap_infeed(self.context.infeed_rate + d_infeed)
             self.context = dataclasses.replace(self.context, infeed_rate=rate)
         self.last = self.evaluator(self.context, self.speed)
+        self.observed_share = self.last.outlet_share
         self.steps += 1
         terminated = self.last.success and self.config.end_at_success
         truncated = (not terminated) and self.steps >= self.config.max_steps

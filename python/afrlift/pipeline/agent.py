@@ -9,6 +9,7 @@ first, so the worker processes only read them.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import logging
 import pathlib
@@ -97,7 +98,10 @@ def experience(measure: StoreMeasure, masks: RecordMasks, contexts, env: EnvConf
     the env, the contexts, the measurement's scene, materials, numerics, seed and radii, the
     masks' key."""
     m = measure
-    return {"env": dataclasses.asdict(env), "contexts": repr(contexts),
+    env_d = dataclasses.asdict(env)
+    if not env.observe_outcome:     # the keys of agents trained before the option are kept
+        del env_d["observe_outcome"]
+    return {"env": env_d, "contexts": repr(contexts),
             "measure": {"scene": m.scene.to_dict(),
                         "materials": {k: mat.to_dict() for k, mat in m.materials},
                         "dem": dataclasses.asdict(m.dem), "seed": m.seed, "radii": list(m.radii)},
@@ -151,9 +155,16 @@ def _best_score(training: dict, default: float) -> float:
     return max((s["score"] for s in training["selection"]), default=default)
 
 
+def _loader(config: AgentConfig):
+    """``load(path) -> ActorCritic`` of this agent's shape."""
+    from afrlift.control.a3c import load_model
+    return functools.partial(load_model, hidden=config.a3c.hidden, n_obs=config.env.n_obs,
+                             n_actions=config.env.n_actions)
+
+
 def _train(inputs: AgentInputs, config: AgentConfig, cache: Cache, factory) -> dict:
     """One training (cached by its key) and, with ``snapshot_every``, its best snapshot."""
-    from afrlift.control.a3c import A3CTrainer, load_model
+    from afrlift.control.a3c import A3CTrainer
     t0 = time.perf_counter()
     key = agent_key(inputs, config, cache)
     run_dir = cache.dir("a3c", key)
@@ -161,13 +172,12 @@ def _train(inputs: AgentInputs, config: AgentConfig, cache: Cache, factory) -> d
     a3c = config.a3c
     budget = [a3c.episodes_per_process] * a3c.processes
     summary = read_or_missing(summary_path, read_json, "A3C summary")
-    model_ok = read_or_missing(run_dir / "model.pt", lambda q: load_model(
-        q, hidden=a3c.hidden, n_actions=config.env.n_actions), "A3C model") is not None
+    model_ok = read_or_missing(run_dir / "model.pt", _loader(config), "A3C model") is not None
     cached = summary is not None and summary.get("episodes_done") == budget and model_ok
     if not cached:
         cfg = dataclasses.replace(a3c, run_name=a3c.run_name or f"{inputs.experiment}-{key}")
         log.info("a3c %s: %d processes x %d episodes", key, cfg.processes, cfg.episodes_per_process)
-        A3CTrainer(cfg, factory, run_dir, n_actions=config.env.n_actions,
+        A3CTrainer(cfg, factory, run_dir, n_obs=config.env.n_obs, n_actions=config.env.n_actions,
                    progress=inputs.progress).train(resume=True)
     summary = read_json(summary_path)
     selected, selection = _select(inputs, config, factory, run_dir) if a3c.snapshot_every else ("", ())
@@ -183,18 +193,15 @@ def _select(inputs: AgentInputs, config: AgentConfig, factory, run_dir: pathlib.
     ``selection.json`` beside them (paths relative to ``run_dir``, so the cache can move) so a
     cached agent is not scored again; returns its absolute path and every snapshot's score."""
     from afrlift._atomic import atomic_path
-    from afrlift.control.a3c import load_model
     from afrlift.control.selection import GreedyValidation2D, select_snapshot, snapshot_paths
     done = read_or_missing(run_dir / "selection.json", read_json, "A3C snapshot selection")
     if done is None:
         t0 = time.perf_counter()
-        hidden = config.a3c.hidden
         score = GreedyValidation2D(factory(), inputs.validation_contexts, config.env.grid(),
                                    config.env.infeed_grid(), inputs.success_ratio)
         best, scores = select_snapshot(
             bar(snapshot_paths(run_dir), inputs.progress, desc="select snapshot", unit="snapshot",
-                leave=False),
-            lambda q: load_model(q, hidden=hidden, n_actions=config.env.n_actions), score)
+                leave=False), _loader(config), score)
         rel = lambda q: pathlib.Path(q).relative_to(run_dir).as_posix()  # noqa: E731
         done = {"selected": rel(best), "scores": [{**x, "path": rel(x["path"])} for x in scores]}
         with atomic_path(run_dir / "selection.json") as tmp:

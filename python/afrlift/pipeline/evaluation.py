@@ -105,7 +105,8 @@ def run(inputs: EvaluationInputs, config: EvaluationSettings, cache: Cache) -> E
     from afrlift.control.evaluate import comparison_rows, run_greedy
     from afrlift.control.plots import table4_rows
     t0 = time.perf_counter()
-    model = load_model(inputs.agent.model_path, hidden=config.hidden, n_actions=len(config.env.actions))
+    model = load_model(inputs.agent.model_path, hidden=config.hidden, n_obs=config.env.n_obs,
+                       n_actions=len(config.env.actions))
     model.eval()
     env = EnvFactory(inputs.measure, inputs.masks, inputs.contexts, config.env)()
     traces = [run_greedy(model, env, s) for s in bar(inputs.scenarios, inputs.progress,

@@ -66,7 +66,8 @@ def run_2d(inputs: EvaluationInputs, config: EvaluationSettings) -> EvaluationRe
     from afrlift.control.baselines_2d import brute_force_sweep_2d, pattern_search_2d
     from afrlift.control.evaluate_2d import comparison_rows_2d, run_greedy_2d
     t0 = time.perf_counter()
-    model = load_model(inputs.agent.model_path, hidden=config.hidden, n_actions=config.env.n_actions)
+    model = load_model(inputs.agent.model_path, hidden=config.hidden, n_obs=config.env.n_obs,
+                       n_actions=config.env.n_actions)
     model.eval()
     env = EnvFactory(inputs.measure, inputs.masks, inputs.contexts, config.env)()
     traces = [run_greedy_2d(model, env, s) for s in bar(inputs.scenarios, inputs.progress,
