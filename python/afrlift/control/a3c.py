@@ -190,8 +190,7 @@ class _Supervisor:
         self.procs: dict[int, mp.Process] = {}
         self.parked: set[int] = set()
         self.since_ck = 0
-        every = cfg.snapshot_every
-        self.next_snapshot = (self.global_episodes // every + 1) * every if every else None
+        self.next_snapshot = self._snapshot_after(self.global_episodes)
         self.recent: collections.deque = collections.deque(maxlen=RECENT_EPISODES)
         self.scalars = ScalarLog(run_dir / "tensorboard" if cfg.tensorboard else None)
         self.bar = _episode_bar(cfg, sum(self.done_at_start)) if trainer.progress else None
@@ -283,9 +282,13 @@ class _Supervisor:
             if self.next_snapshot is not None and (self.global_episodes >= self.next_snapshot
                                                    or not self.procs):
                 self.trainer.snapshot(self.global_episodes)
-                every = self.cfg.snapshot_every
-                self.next_snapshot = (self.global_episodes // every + 1) * every
+                self.next_snapshot = self._snapshot_after(self.global_episodes)
         self.scalars.flush()
+
+    def _snapshot_after(self, episodes: int) -> int | None:
+        """The next multiple of ``snapshot_every`` above ``episodes`` (None: no snapshots)."""
+        every = self.cfg.snapshot_every
+        return (episodes // every + 1) * every if every else None
 
     def reap(self, rank: int, p) -> None:
         """A worker that has exited: done, or reported dead and replaced."""

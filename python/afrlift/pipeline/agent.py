@@ -98,10 +98,7 @@ def experience(measure: StoreMeasure, masks: RecordMasks, contexts, env: EnvConf
     the env, the contexts, the measurement's scene, materials, numerics, seed and radii, the
     masks' key."""
     m = measure
-    env_d = dataclasses.asdict(env)
-    if not env.observe_outcome:     # the keys of agents trained before the option are kept
-        del env_d["observe_outcome"]
-    return {"env": env_d, "contexts": repr(contexts),
+    return {"env": dataclasses.asdict(env), "contexts": repr(contexts),
             "measure": {"scene": m.scene.to_dict(),
                         "materials": {k: mat.to_dict() for k, mat in m.materials},
                         "dem": dataclasses.asdict(m.dem), "seed": m.seed, "radii": list(m.radii)},
