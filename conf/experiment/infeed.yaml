@@ -2,7 +2,7 @@
 # Belt speed and infeed rate (the article's Section 5 outlook): the agent changes both, five
 # speed steps x {-0.25, 0, +0.25} m/s of infeed over 0.5-1.0 m/s (the article's 0.5 m/s feed
 # up to twice it), and is paid for the mass it delivers into the chute while m_o >= 0.95 m_i
-# (reward.throughput_weight). It trains on ten PSDs of each material over the whole speed x
+# (reward.throughput_weight). It trains on 16 PSDs of each material over the whole speed x
 # infeed grid, and plays Table 4's cases and 20 seeded random scenarios (PSDs held out from
 # training, starting at the 0.5 m/s feed) beside a 2-D brute-force sweep and a 2-D pattern
 # search over the same grid (docs/control.md, "Belt speed and infeed rate").
@@ -25,7 +25,7 @@ reward:
 rl:
   env:
     # 0.8-2.0 m/s on a 0.3 m/s grid (0.8, 1.1, 1.4, 1.7, 2.0) x 3 infeed rates: 15 states per
-    # context, so the fill is 20 training contexts x 15 + 22 scenario sweeps x 15 = 630 records,
+    # context, so the fill is 32 training contexts x 15 + 22 scenario sweeps x 15 = 810 records,
     # and the agent moves on the sweep's own grid (every state it can reach, the sweep scores).
     # 0.5 m/s (gravity discharge, where the material falls back) is left out: its full buckets
     # are the costliest records of the range.
@@ -42,18 +42,22 @@ rl:
     change_cost: 0.1
     # the observation carries the outlet share the camera measures at the current setpoint
     # (7 entries): a policy told only the PSD maps it to a setpoint blind, and holds one that
-    # fails for a PSD between two it trained on; with the share it can see the failure (it
-    # leaves such a state in two trainings of six, docs/control.md)
+    # fails for a PSD between two it trained on; with the share it can see the failure
+    # (docs/control.md, "Why these settings")
     observe_outcome: true
   contexts:
     materials: [wood, paper]
     # the policy maps a PSD (and the share it measures) to its operating point, so it must
     # have seen PSDs all over the simplex: three of experiment control's (coarse,
-    # fine, fine-heavy without coarse), then seven more by farthest-point sampling of the 5 % grid
-    # among the PSDs >= 0.1 from every evaluation PSD (so the 20 random scenarios stay the draws
-    # of the three): the three corners' neighbourhood, an even mix, and the mixes without middle
+    # fine, fine-heavy without coarse), then 13 more by farthest-point sampling of the 5 % grid
+    # among the PSDs >= 0.1 (largest fraction difference) from every evaluation PSD, so the 20
+    # random scenarios stay the draws of the three: the three corners' neighbourhood, an even
+    # mix and the mixes without middle (seven), then the next six of the same sampling (with ten
+    # a policy had seen too few fine-wood PSDs, docs/control.md)
     psds: [[0.6, 0.2, 0.2], [0.1, 0.2, 0.7], [0.0, 0.45, 0.55], [0.0, 1.0, 0.0], [0.4, 0.6, 0.0],
-           [0.0, 0.0, 1.0], [0.05, 0.7, 0.25], [0.3, 0.35, 0.35], [0.55, 0.0, 0.45], [0.8, 0.0, 0.2]]
+           [0.0, 0.0, 1.0], [0.05, 0.7, 0.25], [0.3, 0.35, 0.35], [0.55, 0.0, 0.45], [0.8, 0.0, 0.2],
+           [0.2, 0.8, 0.0], [0.25, 0.0, 0.75], [0.7, 0.3, 0.0], [0.0, 0.6, 0.4], [0.0, 0.85, 0.15],
+           [0.2, 0.3, 0.5]]
     min_distance: 0.1
   # 15 actions and 25 paid steps an episode: the 1-D experiments' entropy bonus (0.3) keeps
   # this policy near uniform; 0.03, and 2 x 20 000 episodes (1e6 steps, all served from the

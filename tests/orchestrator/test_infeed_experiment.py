@@ -10,6 +10,7 @@ import pathlib
 
 from omegaconf import OmegaConf
 
+from afrlift.control.context import psd_distance
 from afrlift.pipeline import fill
 from afrlift.pipeline.plan import train_states
 from orchestrator import run
@@ -36,11 +37,13 @@ def test_infeed_plan_fills_every_speed_x_infeed_of_training_and_sweeps(tmp_path)
     names = [s.name for s in plan.scenarios]
     assert names[:2] == ["table4_wood", "table4_paper"] and len(names) == 22
     train = train_states(plan)
-    # 2 materials x 10 PSDs, each at 5 speeds x 3 infeed rates
-    assert len(train) == 20 * 15 == len(set((c.key, v) for c, v in train))
+    # 2 materials x 16 PSDs, each at 5 speeds x 3 infeed rates
+    assert len(train) == 32 * 15 == len(set((c.key, v) for c, v in train))
     assert {c.infeed_rate for c, _ in train} == {0.5, 0.75, 1.0}
+    # every training PSD is held out from the evaluation: >= 0.1 from each scenario's PSD
+    assert min(psd_distance(c.psd, s.context.psd) for c, _ in train for s in plan.scenarios) >= 0.1 - 1e-9
     requests = fill.inputs_for(plan, {})[0].requests
-    assert len({r.key() for r in requests}) == 20 * 15 + 22 * 15 == 630
+    assert len({r.key() for r in requests}) == 32 * 15 + 22 * 15 == 810
 
 
 def test_infeed_experiment_end_to_end_writes_mass_flows_and_the_front(tmp_path):
