@@ -371,5 +371,11 @@ def load_model(path: str | os.PathLike, hidden: int = 32, n_obs: int = 6,
         model.load_state_dict(state)
     except Exception as exc:  # torch raises several types for a damaged or foreign file
         raise ValueError(f"A3C model {os.fspath(path)!r} is unreadable or not an ActorCritic("
-                         f"hidden={hidden}, n_actions={n_actions}): {type(exc).__name__}: {exc}") from exc
+                         f"n_obs={n_obs}, n_actions={n_actions}, hidden={hidden}): "
+                         f"{type(exc).__name__}: {exc}") from exc
     return model
+
+
+def load_for_env(path: str | os.PathLike, env, hidden: int = 32) -> ActorCritic:
+    """:func:`load_model` with the observation and action sizes of ``env`` (an EnvConfig)."""
+    return load_model(path, hidden=hidden, n_obs=env.n_obs, n_actions=env.n_actions)

@@ -154,9 +154,8 @@ def _best_score(training: dict, default: float) -> float:
 
 def _loader(config: AgentConfig):
     """``load(path) -> ActorCritic`` of this agent's shape."""
-    from afrlift.control.a3c import load_model
-    return functools.partial(load_model, hidden=config.a3c.hidden, n_obs=config.env.n_obs,
-                             n_actions=config.env.n_actions)
+    from afrlift.control.a3c import load_for_env
+    return functools.partial(load_for_env, env=config.env, hidden=config.a3c.hidden)
 
 
 def _train(inputs: AgentInputs, config: AgentConfig, cache: Cache, factory) -> dict:

@@ -100,13 +100,12 @@ def run(inputs: EvaluationInputs, config: EvaluationSettings, cache: Cache) -> E
         from afrlift.pipeline.evaluation_2d import run_2d
         return run_2d(inputs, config)
     from afrlift.control import EnvFactory
-    from afrlift.control.a3c import load_model
+    from afrlift.control.a3c import load_for_env
     from afrlift.control.baselines import brute_force_sweep, golden_section_search
     from afrlift.control.evaluate import comparison_rows, run_greedy
     from afrlift.control.plots import table4_rows
     t0 = time.perf_counter()
-    model = load_model(inputs.agent.model_path, hidden=config.hidden, n_obs=config.env.n_obs,
-                       n_actions=len(config.env.actions))
+    model = load_for_env(inputs.agent.model_path, config.env, hidden=config.hidden)
     model.eval()
     env = EnvFactory(inputs.measure, inputs.masks, inputs.contexts, config.env)()
     traces = [run_greedy(model, env, s) for s in bar(inputs.scenarios, inputs.progress,

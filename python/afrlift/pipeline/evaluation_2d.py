@@ -62,12 +62,11 @@ def metrics_2d(rows: list, sweeps: list, searches: list) -> dict:
 def run_2d(inputs: EvaluationInputs, config: EvaluationSettings) -> EvaluationResult:
     """The agent and the 2-D baselines on every scenario (see the module docstring)."""
     from afrlift.control import EnvFactory
-    from afrlift.control.a3c import load_model
+    from afrlift.control.a3c import load_for_env
     from afrlift.control.baselines_2d import brute_force_sweep_2d, pattern_search_2d
     from afrlift.control.evaluate_2d import comparison_rows_2d, run_greedy_2d
     t0 = time.perf_counter()
-    model = load_model(inputs.agent.model_path, hidden=config.hidden, n_obs=config.env.n_obs,
-                       n_actions=config.env.n_actions)
+    model = load_for_env(inputs.agent.model_path, config.env, hidden=config.hidden)
     model.eval()
     env = EnvFactory(inputs.measure, inputs.masks, inputs.contexts, config.env)()
     traces = [run_greedy_2d(model, env, s) for s in bar(inputs.scenarios, inputs.progress,
