@@ -1,6 +1,7 @@
 """Benchmark: the whole reward of one frame (outlier removal, windows, share, Eq. 1) on one core.
 
-Target: at most 15 ms per frame at laptop resolution. The frame is a mask-like image:
+Target: at most 15 ms per frame at laptop resolution (320 x 608 masks reduced by
+``mask_pool`` 2 to 160 x 304 before the outlier removal). The frame is a mask-like image:
 a thick discharge parabola across the window plus isolated speckle noise (what a segmenter's
 false positives look like), at the article's white-pixel density. Prints milliseconds per frame
 (median and 90th percentile over repeats) for several resolutions.
@@ -46,10 +47,12 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=200)
     args = ap.parse_args()
     rng = np.random.default_rng(0)
-    cfg = RewardConfig()
     geo = bench_geometry()
-    print(f"{'resolution':>12} {'white px':>9} {'eps px':>7} {'median ms':>10} {'p90 ms':>8}")
-    for w, h in ((160, 96), (160, 304), (248, 160), (496, 320), (320, 608)):   # 160 x 304: laptop scale
+    print(f"{'resolution':>12} {'pool':>4} {'white px':>9} {'eps px':>7} {'median ms':>10} {'p90 ms':>8}")
+    # 320 x 608 reduced by 2: the laptop scale
+    for w, h, pool in ((160, 96, 1), (160, 304, 1), (248, 160, 1), (496, 320, 1), (320, 608, 1),
+                       (320, 608, 2)):
+        cfg = RewardConfig(mask_pool=pool)
         mask = parabola_mask(w, h, rng)
         times = []
         for _ in range(args.repeats):
@@ -58,7 +61,7 @@ def main() -> None:
             terms = frame_reward(mask, regions, speed=1.2, m_i=2.0, m_o=1.5, config=cfg)
             times.append(time.perf_counter() - t0)
         t = np.array(times) * 1e3
-        print(f"{w:>5} x {h:<4} {int(mask.sum()):>9} {cfg.eps_for(w, h):>7.2f} "
+        print(f"{w:>5} x {h:<4} {pool:>4} {int(mask.sum()):>9} {cfg.eps_for(w // pool, h // pool):>7.2f} "
               f"{np.median(t):>10.2f} {np.percentile(t, 90):>8.2f}   "
               f"(share {terms.share:.3f}, outliers {terms.outlier_px}, R {terms.reward:+.3f})")
 

@@ -10,6 +10,9 @@ so every frame's branch is decided by its masks. Writes JSON to ``--out`` and pr
 
     PYTHONPATH=python python tools/vision_transfer.py --checkpoint <segmenter dir>/best.pt \\
         --data <cache>/vision/datasets/<key> --store <cache>/outcomes --out transfer.json
+
+``--mask-pool`` is the reward's ``mask_pool`` (the laptop scale's 2: Eq. (1) on the 320 x 608
+masks reduced to 160 x 304).
 """
 from __future__ import annotations
 
@@ -82,6 +85,7 @@ def main(argv=None) -> int:
     ap.add_argument("--data", type=pathlib.Path, required=True, help="dataset folder with test/ and shifted/")
     ap.add_argument("--store", type=pathlib.Path, help="outcome store (for the window geometry)")
     ap.add_argument("--speed", type=float, default=1.0, help="belt speed for Eq. (1)'s speed term [m/s]")
+    ap.add_argument("--mask-pool", type=int, default=1, help="the reward's mask_pool (laptop scale: 2)")
     ap.add_argument("--timing-frames", type=int, default=30)
     ap.add_argument("--out", type=pathlib.Path)
     args = ap.parse_args(argv)
@@ -89,7 +93,7 @@ def main(argv=None) -> int:
     torch.set_num_threads(1)
     seg = Segmenter.from_checkpoint(args.checkpoint, num_threads=1)
     geo = _geometry(args.store)
-    cfg = RewardConfig()
+    cfg = RewardConfig(mask_pool=args.mask_pool)
     result: dict = {"checkpoint": str(args.checkpoint), "data": str(args.data)}
     test_x = test_y = None
     for name in ("test", "shifted"):

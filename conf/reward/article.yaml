@@ -3,6 +3,7 @@ eps_px: 30.0            # DBSCAN radius at 496 x 320 (scaled with the resolution
 reference_width: 496
 reference_height: 320
 min_samples: 5
+mask_pool: 1            # masks reduced by this factor per axis before Eq. (1)
 remove_outliers: true
 red_threshold: 0.30     # penalty when more than 30 % of the window's material is in the red region
 penalty_offset: -2.0

@@ -2,35 +2,44 @@
 # Laptop scale: +experiment=wood end to end on two CPU cores. Keeps the article's radii,
 # materials, geometry and physics; shrinks only counts: a periodic 13 cm slice, one bucket
 # per record, the experiment's training contexts, each filled over the 0.05 m/s grid (31 records),
-# 160 x 304 images (square pixels over the 0.51 x 0.97 m window, 314 px/m: the 5 mm particles are
-# 1.6 px in radius; at 1 px the dice stalls near 0.9), a thin UNET trained for 2400 optimizer
-# steps on crops (about 5 minutes of two cores, docs/vision.md), 2 A3C workers x 1000 episodes.
+# 320 x 608 images (square pixels over the 0.51 x 0.97 m window, 627 px/m: the 5 mm particles
+# are 3.1 px in radius), a thin UNET behind a stride-2 patch stem trained for 2400 optimizer
+# steps on crops (about 5 minutes of two cores, docs/vision.md), the reward on the masks
+# reduced to 160 x 304, 2 A3C workers x 1000 episodes.
 scene:
   slice: true
   buckets_measured: 1
 fill:
   workers: 2
 vision:
-  data: {width: 160, height: 304, train_images: 800, test_images: 200, shifted_images: 150,
+  # 320 x 608 through a stride-2 patch stem (the four levels run on 160 x 304) against
+  # 160 x 304 without it: about the same inference and training time, shifted-set dice 0.78
+  # against 0.71 on the paper experiment (docs/vision.md)
+  data: {width: 320, height: 608, train_images: 800, test_images: 200, shifted_images: 150,
          sprites_per_material: 150, shifted_sprites: 60}
   model_width: 8
   # UNET channels per level: 8 at full resolution, thin deep levels. On one AVX2 core it runs
   # 27 ms a frame at 160 x 304 against 42 ms for the doubling 8-16-32-64, at the same test dice
   # (docs/vision.md); oneDNN's kernels want multiples of 8 channels.
   unet_widths: [8, 8, 16, 32]
-  # median_ksize 0: a 3 px median at this resolution erases the 2 px particles it should keep.
+  unet_patch_size: 2
+  # median_ksize 0: a 3 px median erases the smallest particles it should keep (docs/vision.md).
   # The budget is 2400 optimizer steps (about 5 minutes on two idle cores: 0.11 s a step of
-  # batch 8 on 96 x 160 crops, plus the per-epoch scoring), annealed by cosine over the steps,
+  # batch 8 on 192 x 320 crops, plus the per-epoch scoring), annealed by cosine over the steps,
   # so the same config trains the same network on any machine; time_limit_s (CPU seconds per
   # thread) is a safety cap only. The learning rate stays the model group's (the article's:
-  # UNET 1e-3, TransUNET 1e-4). A UNET trains on 96 x 160 crops, 80 % of them centred on
+  # UNET 1e-3, TransUNET 1e-4). A UNET trains on 192 x 320 crops, 80 % of them centred on
   # material, 6 per image and epoch: the discharge covers ~1 % of a frame, and whole frames
   # spent the budget on casing (docs/vision.md). TransUNET trains on whole frames (its input
   # size is fixed).
-  crop_size: [96, 160]
+  crop_size: [192, 320]
   train: {epochs: 30, steps: 2400, num_threads: 2, batch_size: 8, lr_schedule: cosine_steps,
           median_ksize: 0, time_limit_s: 1800.0, time_clock: cpu, patience: 10,
           crops_per_image: 6, crop_foreground: 0.8}
+reward:
+  # Eq. (1) on the masks reduced to 160 x 304: the outlier removal's cost grows with the
+  # pixels (docs/reward.md)
+  mask_pool: 2
 rl:
   # every training state is in the store after the fill, so episodes cost no simulation: train
   # as long as the seed study finds reliable (docs/control.md: 2 x 1000 episodes, 28/30)

@@ -20,9 +20,11 @@ vision:
   data: {width: 32, height: 64, train_images: 16, test_images: 8, shifted_images: 8,
          sprites_per_material: 12, shifted_sprites: 6}
   model_width: 4
+  unet_patch_size: 1
   samples: 2
   train: {epochs: 1, amp: "off", num_threads: 1}
 reward:
+  mask_pool: 1
   speed_min: 1.0
   speed_max: 2.0
 rl:

@@ -87,25 +87,26 @@ def test_transunet_group_uses_the_articles_learning_rate(tmp_path):
 
 def test_laptop_unet_trains_on_crops_and_full_scale_on_whole_frames(tmp_path):
     plan = plan_of(["+experiment=wood"], tmp_path)
-    assert plan.train.crop_size == (96, 160) and plan.train.crops_per_image == 6
-    assert plan.train.model_kwargs == {"widths": [8, 8, 16, 32]}         # thin deep levels
+    assert plan.train.crop_size == (192, 320) and plan.train.crops_per_image == 6
+    assert plan.train.model_kwargs == {"widths": [8, 8, 16, 32], "patch_size": 2}   # thin deep levels
     alone = plan_of(["+experiment=wood", "vision.model_width=null"], tmp_path)
-    assert alone.train.model_kwargs == {"widths": [8, 8, 16, 32]}        # not tied to model_width
+    assert alone.train.model_kwargs == {"widths": [8, 8, 16, 32], "patch_size": 2}  # not tied to model_width
     full = plan_of(["+experiment=wood", "scale=full"], tmp_path)
     assert full.train.crop_size is None
     with pytest.raises(Exception, match=r"crop_size.*multiple of 16"):
-        plan_of(["+experiment=wood", "vision.crop_size=[100,160]"], tmp_path)
+        plan_of(["+experiment=wood", "vision.unet_patch_size=1", "vision.crop_size=[100,160]"], tmp_path)
 
 
 def test_unet_patch_stem_is_a_scale_knob_and_the_image_must_fit_its_stride(tmp_path):
-    hi = ["+experiment=wood", "vision.unet_patch_size=2", "vision.data.width=320", "vision.data.height=608"]
+    hi = ["+experiment=wood"]                   # the laptop: 320 x 608 behind a stride-2 stem
     plan = plan_of(hi, tmp_path)
-    assert plan.train.model_kwargs == {"widths": [8, 8, 16, 32], "patch_size": 2}
-    alone = plan_of(hi + ["vision.model_width=null"], tmp_path)
-    assert alone.train.model_kwargs == {"widths": [8, 8, 16, 32], "patch_size": 2}
+    assert (plan.vision.data.width, plan.vision.data.height, plan.reward.mask_pool) == (320, 608, 2)
+    low = plan_of(hi + ["vision.unet_patch_size=1", "vision.data.width=160", "vision.data.height=304",
+                        "vision.crop_size=[96,160]", "reward.mask_pool=1"], tmp_path)
+    assert low.train.model_kwargs == {"widths": [8, 8, 16, 32]}
     # 304 px = 9.5 x the stride 2 * 2**4 = 32: refused before any stage, naming the key
     with pytest.raises(ConfigError, match=r"vision.data.height' = 304.*stride 32"):
-        plan_of(["+experiment=wood", "vision.unet_patch_size=2"], tmp_path)
+        plan_of(["+experiment=wood", "vision.data.height=304"], tmp_path)
     with pytest.raises(ConfigError, match=r"vision.crop_size' = \[96, 176\].*stride 32"):
         plan_of(hi + ["vision.crop_size=[96,176]"], tmp_path)
     with pytest.raises(ConfigError, match=r"vision.unet_patch_size' = 0.*\[1, 8\]"):
@@ -135,7 +136,7 @@ def test_wrong_type_fails_at_composition_naming_key_and_value():
     ("stages=[fill,train]", ["stages", "train", "allowed"]),
     ("rl.contexts.materials=[coal]", ["rl.contexts.materials", "coal", "allowed"]),
     ("vision.data.height=100", ["vision.data.height", "100", "multiple of 16"]),
-    ("vision.data.height=208", ["vision.data.width/height", "(160, 208)", "square pixels"]),
+    ("vision.data.height=416", ["vision.data.width/height", "(320, 416)", "square pixels"]),
     ("vision.mask_source=camera", ["vision.mask_source", "camera", "segmenter"]),
     ("vision.unet_widths=[8,0]", ["vision.unet_widths", "[8, 0]", "channel counts"]),
     ("fill.backend=slurm", ["fill.backend", "slurm", "local"]),

@@ -94,7 +94,8 @@ def test_eps_scales_with_resolution():
 
 
 @pytest.mark.parametrize("key,value", [("red_threshold", 1.5), ("success_ratio", 0.0),
-                                       ("eps_px", -3.0), ("speed_max", 0.4), ("min_samples", 0)])
+                                       ("eps_px", -3.0), ("speed_max", 0.4), ("min_samples", 0),
+                                       ("mask_pool", 0)])
 def test_bad_config_values_name_key_value_and_range(key, value):
     with pytest.raises(ValueError, match=f"{key}' = {value}"):
         RewardConfig(**{key: value})
@@ -108,3 +109,30 @@ def test_unknown_config_key_is_rejected():
 def test_mask_shape_mismatch_is_an_error():
     with pytest.raises(ValueError, match="masks\\[1\\]"):
         state_reward([np.zeros((100, 200), bool), np.zeros((50, 100), bool)], GEOMETRY, 1, 1, 1)
+
+
+def test_a_mask_at_twice_the_resolution_reduced_by_two_gives_the_base_resolution_reward():
+    # each pixel of the 200 x 100 block mask becomes a 2 x 2 block at 400 x 200; reduced by 2
+    # it is the same mask again, with the same regions and eps, so the same counts and reward
+    base = block_mask(10, 30)
+    for r, c in [(15, 175), (40, 60)]:          # two specks the outlier removal takes out
+        base[r, c] = True
+    fine = np.kron(base, np.ones((2, 2), bool))
+    t1 = frame_reward(base, regions_for_mask(GEOMETRY, base.shape), 1.25, 2.0, 1.0)
+    t2 = frame_reward(fine, regions_for_mask(GEOMETRY, fine.shape), 1.25, 2.0, 1.0,
+                      RewardConfig(mask_pool=2))
+    assert (t2.window_px, t2.red_px, t2.outlier_px) == (t1.window_px, t1.red_px, t1.outlier_px) == (1600, 400, 2)
+    assert t2.reward == t1.reward and t2.branch == t1.branch
+
+
+def test_reduce_mask_keeps_a_pixel_where_at_least_half_its_block_is_material():
+    from afrlift.reward.window import PixelBox, RewardRegions, reduce_mask, reduce_regions
+    m = np.zeros((5, 5), bool)
+    m[0, 0] = m[0, 1] = True                    # 2 of 4: material
+    m[2, 2] = True                              # 1 of 4: not
+    m[4, 2] = m[4, 3] = True                    # an edge block, 2 of its 2 real pixels: material
+    m[4, 4] = True                              # the corner block, 1 real pixel of 4: not
+    assert reduce_mask(m, 2).tolist() == [[True, False, False], [False, False, False],
+                                          [False, True, False]]
+    r = reduce_regions(RewardRegions(PixelBox(1, 5, 0, 3), PixelBox(1, 2, 2, 3), 5, 5), 2)
+    assert (r.window, r.red, r.width, r.height) == (PixelBox(0, 3, 0, 2), PixelBox(0, 1, 1, 2), 3, 3)

@@ -39,6 +39,12 @@ class RewardConfig:
     """Image width [px] at which ``eps_px`` holds."""
     reference_height: int = 320
     """Image height [px] at which ``eps_px`` holds."""
+    mask_pool: int = 1
+    """Masks are reduced by this factor on each axis before Eq. (1): a reduced pixel is
+    material where at least half of its block is (the compositor's own rule for its masks),
+    and ``eps_px`` is scaled to the reduced size. A segmenter run at twice the resolution
+    then pays the reward of one at the base resolution (the outlier removal's cost grows with
+    the pixels). 1: the masks as they are."""
     min_samples: int = 5
     """DBSCAN core-point count (itself included); the article names only eps, so this is
     scikit-learn's default. Not scaled with the resolution."""
@@ -72,6 +78,7 @@ class RewardConfig:
         require_number(_OWNER, "eps_px", self.eps_px, 0.0, 1e4, lo_open=True, sentence=False)
         for name in ("reference_width", "reference_height", "min_samples"):
             require_number(_OWNER, name, getattr(self, name), 1, 100_000, integer=True, sentence=False)
+        require_number(_OWNER, "mask_pool", self.mask_pool, 1, 16, integer=True, sentence=False)
         require(isinstance(self.remove_outliers, bool), _OWNER, "remove_outliers",
                 self.remove_outliers, "true or false")
         require_number(_OWNER, "red_threshold", self.red_threshold, 0.0, 1.0, hi_open=True, sentence=False)

@@ -30,7 +30,7 @@ from afrlift.elevator.frames import WindowGeometry
 from afrlift.elevator.throughput import delivered_mass_flow, feed_mass_flow
 from afrlift.reward.config import RewardConfig
 from afrlift.reward.outliers import _as_mask, remove_outliers
-from afrlift.reward.window import RewardRegions, regions_for_mask
+from afrlift.reward.window import RewardRegions, reduce_mask, reduce_regions, regions_for_mask
 from afrlift.validation import is_real, require
 
 SUCCESS, PENALTY, SHAPED = "success", "penalty", "shaped"
@@ -114,11 +114,14 @@ def equation1(share: float, red_fraction: float, speed: float, m_i: float, m_o: 
 
 
 def pixel_counts(mask, regions: RewardRegions, config: RewardConfig = RewardConfig()) -> PixelCounts:
-    """Outlier-free white pixels of ``mask`` (H, W) in the reward window and its red region."""
+    """Outlier-free white pixels of ``mask`` (H, W) in the reward window and its red region,
+    counted on the mask reduced by ``config.mask_pool``."""
     m = _as_mask(mask)
     if m.shape != (regions.height, regions.width):
         raise ValueError(f"mask shape {m.shape} does not match the regions' image "
                          f"({regions.height}, {regions.width})")
+    if config.mask_pool > 1:
+        m, regions = reduce_mask(m, config.mask_pool), reduce_regions(regions, config.mask_pool)
     total = int(np.count_nonzero(m))
     if config.remove_outliers and total:
         m = remove_outliers(m, config.eps_for(regions.width, regions.height), config.min_samples)

@@ -54,6 +54,27 @@ class RewardRegions:
     height: int
 
 
+def reduce_mask(mask: np.ndarray, k: int) -> np.ndarray:
+    """A bool mask (H, W) reduced by ``k`` on each axis to (ceil(H/k), ceil(W/k)): a reduced
+    pixel is True where at least half of its k x k block is (blocks past the edge count the
+    missing pixels as False)."""
+    h, w = mask.shape
+    hp, wp = -(-h // k), -(-w // k)
+    padded = np.zeros((hp * k, wp * k), dtype=np.uint16)
+    padded[:h, :w] = mask
+    counts = padded.reshape(hp, k, wp, k).sum(axis=(1, 3))
+    return 2 * counts >= k * k
+
+
+def reduce_regions(regions: RewardRegions, k: int) -> RewardRegions:
+    """The regions of the image reduced by :func:`reduce_mask`: a reduced pixel is in a box
+    where any pixel of its block is."""
+    def box(b: PixelBox) -> PixelBox:
+        return PixelBox(b.c0 // k, -(-b.c1 // k), b.r0 // k, -(-b.r1 // k))
+    return RewardRegions(window=box(regions.window), red=box(regions.red),
+                         width=-(-regions.width // k), height=-(-regions.height // k))
+
+
 def reward_regions(camera: WindowCamera) -> RewardRegions:
     """Project the scene's reward window and fall-back region into the camera's image.
 
