@@ -25,7 +25,7 @@ import torch  # noqa: E402
 from torch import nn  # noqa: E402
 
 from afrlift.vision.amp import autocast, cpu_bf16_instructions  # noqa: E402
-from afrlift.vision.preprocess import to_network_layout  # noqa: E402
+from afrlift.vision.preprocess import to_network_layout, to_target  # noqa: E402
 
 
 def measure_cpu_bf16(model: nn.Module, images: torch.Tensor, masks: torch.Tensor, steps: int = 3) -> dict:
@@ -40,7 +40,7 @@ def measure_cpu_bf16(model: nn.Module, images: torch.Tensor, masks: torch.Tensor
         for k in range(steps + 1):  # the first step warms up and is not counted
             t0, c0 = time.perf_counter(), time.process_time()
             with autocast(torch.device("cpu"), dtype):
-                loss = loss_fn(probe(to_network_layout(images)).float(), masks)
+                loss = loss_fn(probe(to_network_layout(images)).float(), to_target(masks))
             loss.backward()
             probe.zero_grad(set_to_none=True)
             if k:

@@ -7,12 +7,13 @@ import json
 import cv2
 import numpy as np
 import pytest
+import torch
 
 from ballistic_frames import random_ballistic_frames
 from afrlift.vision.dataset import (DatasetError, SegmentationDataset, build_dataset, load_arrays,
                                     load_manifest, split_ids)
 from afrlift.vision.frame_style import StyleRanges
-from afrlift.vision.preprocess import network_input, preprocess, to_network_layout
+from afrlift.vision.preprocess import network_input, preprocess, to_network_layout, to_target
 
 
 @pytest.fixture(scope="module")
@@ -68,6 +69,15 @@ def test_manifest_of_another_version_is_refused(built):
     path.write_text(json.dumps(data))
     with pytest.raises(DatasetError, match="version 99"):
         load_manifest(built.root)
+
+
+def test_torch_dataset_keeps_uint8_in_memory_and_the_network_sees_the_preprocessed_values(built):
+    ds = SegmentationDataset(built.root, "train", median_ksize=3)
+    assert ds.images.dtype == torch.uint8 and ds.masks.dtype == torch.uint8
+    img, mask = load_arrays(built, "train")
+    x = to_network_layout(ds.images[:3])                     # a training batch, as the loop makes it
+    assert x.dtype == torch.float32 and np.array_equal(x.numpy(), preprocess(img[:3], 3))
+    assert np.array_equal(to_target(ds.masks[:3]).numpy(), mask[:3, None].astype(np.float32))
 
 
 def test_torch_dataset_applies_median_filter_and_scales_to_unit_range(built):

@@ -32,7 +32,7 @@ from afrlift.vision._files import read_png, read_versioned_json, sha256_file, wr
 from afrlift.vision.camera import WindowCamera
 from afrlift.vision.compositor import Compositor
 from afrlift.vision.frame_style import StyleRanges
-from afrlift.vision.preprocess import preprocess
+from afrlift.vision.preprocess import median_filtered
 from afrlift.vision.sprite_bank import SpriteBank
 
 DATASET_VERSION = 1
@@ -173,8 +173,11 @@ class SegmentationDataset(_TorchDataset):
 
     Item i: (image float32 tensor (3, H, W) in [0, 1] after a median filter of
     ``median_ksize`` px, mask float32 tensor (1, H, W) of 0/1). The whole split is decoded
-    and preprocessed once, into memory: laptop-scale sets are tens of MB and this keeps the
-    two CPU cores on training instead of PNG decoding.
+    and median-filtered once, into memory, as uint8 (``images`` (N, 3, H, W), ``masks``
+    (N, 1, H, W)): a quarter of float32's memory (0.7 GB instead of 2.7 GB for the laptop's
+    1150 frames at 320 x 608), scaled to [0, 1] per item or per batch
+    (:func:`~afrlift.vision.preprocess.to_network_layout`), so the two CPU cores train instead
+    of decoding PNGs.
     """
 
     def __init__(self, root: str | os.PathLike | Manifest, split: str, *, median_ksize: int = 3,
@@ -184,12 +187,15 @@ class SegmentationDataset(_TorchDataset):
         self.split = split
         self.median_ksize = median_ksize
         images, masks = load_arrays(self.manifest, split)
-        self.images = torch.from_numpy(preprocess(images, median_ksize)) if len(images) else \
-            torch.zeros((0, 3, self.manifest.height, self.manifest.width))
-        self.masks = torch.from_numpy(masks[:, None].astype(np.float32))
+        h, w = self.manifest.height, self.manifest.width
+        self.images = torch.from_numpy(np.ascontiguousarray(
+            median_filtered(images, median_ksize).transpose(0, 3, 1, 2))) if len(images) else \
+            torch.zeros((0, 3, h, w), dtype=torch.uint8)
+        self.masks = torch.from_numpy(np.ascontiguousarray(masks[:, None]).astype(np.uint8)) \
+            if len(masks) else torch.zeros((0, 1, h, w), dtype=torch.uint8)
 
     def __len__(self) -> int:
         return int(self.images.shape[0])
 
     def __getitem__(self, i: int):
-        return self.images[i], self.masks[i]
+        return self.images[i].to(torch.float32) / 255.0, self.masks[i].to(torch.float32)

@@ -49,5 +49,18 @@ def network_input(images: np.ndarray, median_ksize: int = 3,
 def to_network_layout(x: torch.Tensor, device: torch.device | str = "cpu") -> torch.Tensor:
     """A batch (N, 3, H, W) as the networks take it, in training and inference alike: on
     ``device`` and channels-last (NHWC), the layout oneDNN's convolutions are fastest in (a
-    width-8 UNET trains 1.6x and infers 1.5x faster with it on the CPU, docs/vision.md)."""
-    return x.to(device).contiguous(memory_format=torch.channels_last)
+    width-8 UNET trains 1.6x and infers 1.5x faster with it on the CPU, docs/vision.md).
+
+    A uint8 batch (:class:`~afrlift.vision.dataset.SegmentationDataset` keeps its images so, a
+    quarter of float32's memory) is scaled to [0, 1] here, value for value as :func:`preprocess`
+    scales it."""
+    x = x.to(device)
+    if x.dtype == torch.uint8:
+        x = x.to(torch.float32).div_(255.0)
+    return x.contiguous(memory_format=torch.channels_last)
+
+
+def to_target(y: torch.Tensor, device: torch.device | str = "cpu") -> torch.Tensor:
+    """A batch of masks (N, 1, H, W) of 0/1, any dtype, as the loss takes them: float32 on
+    ``device``."""
+    return y.to(device, torch.float32)

@@ -33,7 +33,7 @@ from afrlift.vision.checkpoint import load_checkpoint, save_checkpoint
 from afrlift.vision.metrics import ScoreAccumulator, SegmentationScores
 from afrlift.vision.models import build_model, count_parameters
 from afrlift.vision.plots import plot_curves
-from afrlift.vision.preprocess import to_network_layout
+from afrlift.vision.preprocess import to_network_layout, to_target
 from afrlift.vision.schedule import make_scheduler, step_scheduler
 from afrlift.vision.train_config import RESUMABLE_CHANGES, TrainConfig
 from afrlift.vision.train_loop import (EpochRun, TrainState, random_crops, seconds_since,
@@ -116,7 +116,7 @@ def evaluate(model: nn.Module, images: torch.Tensor, masks: torch.Tensor, *, bat
     logit_thr = math.log(threshold / (1 - threshold))
     for i in range(0, len(images), batch_size):
         x = to_network_layout(images[i:i + batch_size], device)
-        y = masks[i:i + batch_size].to(device)
+        y = to_target(masks[i:i + batch_size], device)
         with autocast(device, amp_dtype):
             logits = model(x)
         logits = logits.float()

@@ -14,7 +14,7 @@ import torch
 from torch import nn
 
 from afrlift.vision.amp import autocast
-from afrlift.vision.preprocess import to_network_layout
+from afrlift.vision.preprocess import to_network_layout, to_target
 from afrlift.vision.schedule import set_cosine_lr
 from afrlift.vision.train_config import TrainConfig
 
@@ -108,7 +108,7 @@ def _augmented_batch(x: torch.Tensor, y: torch.Tensor, config: TrainConfig,
 def _optimizer_step(state: TrainState, x: torch.Tensor, y: torch.Tensor, config: TrainConfig,
                     device: torch.device, amp_dtype: torch.dtype | None) -> torch.Tensor:
     """Forward, loss (BCE, + soft dice if weighted), backward, clipping and the step; the loss."""
-    x, y = to_network_layout(x, device), y.to(device)
+    x, y = to_network_layout(x, device), to_target(y, device)
     state.opt.zero_grad(set_to_none=True)
     with autocast(device, amp_dtype):
         logits = state.model(x)
