@@ -26,7 +26,7 @@ elevator_height: 1.5
 feed_height: 0.35
 feed_opening: 0.05
 # plexiglass window (x_min, x_max, z_min, z_max) [m]: lip side to the hood's front wall (x 0.56),
-# top of the pulley to below the lip; 0.51 x 0.97 m, imaged with square pixels (160 x 304 px)
+# top of the pulley to below the lip; 0.51 x 0.97 m, imaged with square pixels (320 x 608 px at laptop scale)
 window:
 - 0.05
 - 0.56

@@ -79,7 +79,7 @@ class SceneConfig:
     head's front wall, so it lies inside the casing (between the back wall and the hood's front
     wall, below the roof). The default spans the lip to the hood's front wall and the discharge
     from the top of the pulley to below the lip; 0.51 m x 0.97 m, so the camera's image is taller
-    than wide (square pixels: 160 x 304 px at laptop scale)."""
+    than wide (square pixels: 320 x 608 px at laptop scale)."""
     reward_height: float = 0.30
     """Height of the reward window above and below the chute lip [m]."""
     reward_reach: float = 0.25
