@@ -94,7 +94,12 @@ def test_killing_a_node_mid_fill_loses_nothing(ray_cluster, local_store, tmp_pat
         assert any(p.name.startswith(k) and worker_id not in p.name for p in trace.glob("*.done"))
     # give the cluster its second node back for the tests after this one
     ray_cluster[0].add_node(num_cpus=1, object_store_memory=80 * 1024 ** 2, node_ip_address="127.0.0.1")
-    assert sum(n["Alive"] for n in ray.nodes()) == 2
+    # the GCS marks the removed node dead once its health checks fail, which a loaded machine
+    # delays: wait for it rather than count the nodes at once
+    deadline = time.monotonic() + 120
+    while sum(n["Alive"] for n in ray.nodes()) != 2:
+        assert time.monotonic() < deadline, f"alive nodes: {sum(n['Alive'] for n in ray.nodes())}, expected 2"
+        time.sleep(0.2)
 
 
 @slow
