@@ -25,6 +25,7 @@ from afrlift.pipeline import dataset as dataset_stage  # noqa: E402
 from afrlift.vision import Segmenter, StyleRanges  # noqa: E402
 from afrlift.vision.camera import WindowCamera  # noqa: E402
 from afrlift.vision.compositor import Compositor  # noqa: E402
+from afrlift.vision.metrics import ScoreAccumulator  # noqa: E402
 from orchestrator.compose import ROOT, compose_plan  # noqa: E402
 
 GROUPS = {
@@ -56,18 +57,16 @@ def main(argv=None) -> int:
 
     def score(style: StyleRanges, sprites) -> tuple[float, float, float]:
         comps: dict = {}
-        tp = fp = fn = 0
+        acc = ScoreAccumulator()
         for k, (frame, geometry) in enumerate(frames):
             comp = comps.get(geometry)
             if comp is None:
                 comp = comps[geometry] = Compositor(WindowCamera(geometry, config.width, config.height), sprites)
             rng = np.random.default_rng([config.seed, 5, k])
             image, mask = comp.render(frame, style.sample(rng), rng)
-            pred, truth = seg.predict(image), mask > 0
-            tp += int((pred & truth).sum())
-            fp += int((pred & ~truth).sum())
-            fn += int((~pred & truth).sum())
-        return 2 * tp / max(2 * tp + fp + fn, 1), tp / max(tp + fp, 1), tp / max(tp + fn, 1)
+            acc.update(seg.predict(image), mask > 0)
+        r = acc.result()
+        return r.dice, r.precision, r.recall
 
     def take(base: StyleRanges, source: StyleRanges, axes) -> StyleRanges:
         return dataclasses.replace(base, **{ax: getattr(source, ax) for ax in axes})

@@ -191,8 +191,7 @@ class SegmentationDataset(_TorchDataset):
         self.images = torch.from_numpy(np.ascontiguousarray(
             median_filtered(images, median_ksize).transpose(0, 3, 1, 2))) if len(images) else \
             torch.zeros((0, 3, h, w), dtype=torch.uint8)
-        self.masks = torch.from_numpy(np.ascontiguousarray(masks[:, None]).astype(np.uint8)) \
-            if len(masks) else torch.zeros((0, 1, h, w), dtype=torch.uint8)
+        self.masks = torch.from_numpy(masks[:, None].astype(np.uint8))
 
     def __len__(self) -> int:
         return int(self.images.shape[0])

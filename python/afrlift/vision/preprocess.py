@@ -42,8 +42,7 @@ def network_input(images: np.ndarray, median_ksize: int = 3,
     view of them, converted and scaled once: no transpose to NCHW and back (one core, one frame:
     0.34 -> 0.13 ms at 160 x 304, 1.4 -> 0.44 ms at 320 x 608)."""
     arr = np.ascontiguousarray(median_filtered(images, median_ksize))
-    x = torch.from_numpy(arr).to(device).permute(0, 3, 1, 2)
-    return x.to(torch.float32).div_(255.0)
+    return to_network_layout(torch.from_numpy(arr).permute(0, 3, 1, 2), device)
 
 
 def to_network_layout(x: torch.Tensor, device: torch.device | str = "cpu") -> torch.Tensor:
