@@ -23,6 +23,9 @@ vision:
   # (docs/vision.md); oneDNN's kernels want multiples of 8 channels.
   unet_widths: [8, 8, 16, 32]
   unet_patch_size: 2
+  # beside the frame, the frame divided by its local luminance: a dimmer or unevenly lit camera
+  # looks like the training frames (shifted-set dice 0.65 against 0.63 on wood, docs/vision.md)
+  unet_light_channels: [brightness]
   # median_ksize 0: a 3 px median erases the smallest particles it should keep (docs/vision.md).
   # The budget is 2400 optimizer steps (about 5 minutes on two idle cores: 0.11 s a step of
   # batch 8 on 192 x 320 crops, plus the per-epoch scoring), annealed by cosine over the steps,

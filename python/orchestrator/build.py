@@ -43,7 +43,8 @@ def _make(key: str, factory, *args, **kwargs):
 
 def _vision(v: dict, progress: bool) -> VisionConfig:
     size = _make("vision", from_mapping, ModelSize, {k: v.get(k) for k in (
-        "model_width", "unet_widths", "crop_size")} | {"unet_patch_size": v.get("unet_patch_size", 1)})
+        "model_width", "unet_widths", "crop_size")} | {"unet_patch_size": v.get("unet_patch_size", 1),
+                                                       "unet_light_channels": v.get("unet_light_channels") or ()})
     tr = size.apply(v["train"])
     tr["progress"] = bool(tr["progress"] and progress)
     train = _make("vision.train", TrainConfig.from_dict, tr)

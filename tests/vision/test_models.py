@@ -112,3 +112,50 @@ def test_unet_patch_stem_halves_the_blocks_resolution_and_keeps_every_output_pix
         m(torch.rand(1, 3, 24, 48))
     with pytest.raises(ValueError, match=r"patch_size must be an integer in \[1, 8\], got 0"):
         UNet(patch_size=0)
+
+
+def test_light_channels_divide_the_frame_by_its_local_light():
+    from afrlift.vision.models.light_channels import FLOOR, LightChannels, divided_by_light
+    # a uniform grey frame of value a: its local light is a, so each copy is 0.5 a / (a + FLOOR)
+    a = 0.3
+    x = torch.full((1, 3, 40, 64), a)
+    for kind in ("brightness", "colour"):
+        torch.testing.assert_close(divided_by_light(x, kind), torch.full_like(x, 0.5 * a / (a + FLOOR)))
+    # a dim half and a bright half (x 4): far from the edge between them (more than the blur's
+    # 40 px) the copies differ by the floor's share alone, where the frame differs four-fold
+    x = torch.full((1, 3, 48, 240), 0.1)
+    x[..., 120:] = 0.4
+    y = divided_by_light(x, "brightness")
+    dim, bright = y[0, :, :, :40].mean().item(), y[0, :, :, -40:].mean().item()
+    assert dim == pytest.approx(0.5 * 0.1 / 0.12, rel=1e-5) and bright == pytest.approx(0.5 * 0.4 / 0.42, rel=1e-5)
+    # a colour cast (red x 2): "colour" removes it, "brightness" keeps the hue
+    rgb = torch.tensor([0.2, 0.3, 0.4]).view(1, 3, 1, 1).expand(1, 3, 40, 64).clone()
+    cast = rgb * torch.tensor([2.0, 1.0, 1.0]).view(1, 3, 1, 1)
+    c = divided_by_light(cast, "colour")   # each channel over itself: 0.5 v / (v + FLOOR)
+    for k, v in enumerate((0.4, 0.3, 0.4)):
+        torch.testing.assert_close(c[0, k], torch.full((40, 64), 0.5 * v / (v + FLOOR)))
+    b = divided_by_light(cast, "brightness")   # all over one luminance: the channels' ratios kept
+    torch.testing.assert_close(b[0, 0] / b[0, 1], torch.full((40, 64), 0.4 / 0.3))
+    assert LightChannels(["brightness", "colour"])(rgb).shape == (1, 9, 40, 64)
+    assert LightChannels([])(rgb) is rgb
+
+
+def test_unet_with_light_channels_rebuilds_from_its_config_and_folds():
+    from afrlift.vision.models.fuse import fold_batchnorm
+    torch.manual_seed(0)
+    m = UNet(widths=[8, 8, 16], patch_size=2, light_channels=["brightness"])
+    assert m.config["light_channels"] == ["brightness"]
+    assert "light_channels" not in UNet(widths=[8, 8, 16]).config     # old checkpoints rebuild alike
+    # the stem sees 6 channels: 3 x 8 x 4 more weights than on the frame alone
+    assert count_parameters(m) == count_parameters(UNet(widths=[8, 8, 16], patch_size=2)) + 3 * 8 * 4
+    m.train()
+    m(torch.rand(4, 3, 32, 48))
+    m.eval()
+    x = torch.rand(2, 3, 32, 48)
+    with torch.no_grad():
+        assert torch.allclose(fold_batchnorm(m)(x), m(x), atol=1e-5)
+        copy = UNet(**m.config).eval()
+        copy.load_state_dict(m.state_dict())
+        assert torch.equal(copy(x), m(x))
+    with pytest.raises(ValueError, match=r"light_channels must be one of \('brightness', 'colour'\), got 'gain'"):
+        UNet(light_channels=["gain"])

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from afrlift.monitor.config import MonitorConfig
 from afrlift.validation import is_int, is_real, require
 from afrlift.vision import TrainConfig
-from afrlift.vision.choices import unet_stride
+from afrlift.vision.choices import LIGHT_KINDS, unet_stride
 
 
 @dataclass(frozen=True)
@@ -79,6 +79,11 @@ class ModelSize:
     """UNET patchify stem set by the scale: 1 = the article's net; 2 = a stride-2 stem and
     output so the blocks run on a quarter of the pixels (for a camera of twice the resolution
     at the same cost; the image and the crops must then be multiples of 2 * 2**depth)."""
+    unet_light_channels: tuple[str, ...] = ()
+    """UNET light channels set by the scale: copies of the frame divided by its local light
+    beside it (``"brightness"``, ``"colour"``; models/light_channels.py), so a dimmer, tinted
+    or unevenly lit camera looks like the training frames (docs/vision.md). Empty: the frame
+    alone, the article's input."""
     crop_size: tuple[int, int] | None = None
     """Training crops [height, width] set by the scale, for the models that can train on crops
     (UNET: ``train.crop_size``); TransUNET's positional encoding fixes its input size, so it
@@ -93,6 +98,12 @@ class ModelSize:
                     "a list of 1 to 8 channel counts in [1, 1024]")
             object.__setattr__(self, "unet_widths", tuple(uw))
         require(is_int(ps, 1, 8), o, "unet_patch_size", ps, "integer in [1, 8]")
+        lc = self.unet_light_channels
+        require(isinstance(lc, (list, tuple)) and all(k in LIGHT_KINDS for k in lc)
+                and len(set(lc)) == len(lc), o, "unet_light_channels",
+                list(lc) if isinstance(lc, (list, tuple)) else lc,
+                f"a list of distinct kinds among {list(LIGHT_KINDS)}")
+        object.__setattr__(self, "unet_light_channels", tuple(lc))
         if w is not None:
             require(is_int(w, 1, 1024), o, "model_width", w, "integer in [1, 1024]")
         if self.crop_size is not None:
@@ -100,6 +111,12 @@ class ModelSize:
 
     def model_kwargs(self, model: str, given: dict) -> dict:
         """Keyword arguments of ``model`` at this size (``given``: ``train.model_kwargs``)."""
+        kw = self._shape_kwargs(model, given)
+        if model == "unet" and self.unet_light_channels:
+            return {**(kw or {}), "light_channels": list(self.unet_light_channels)}
+        return kw
+
+    def _shape_kwargs(self, model: str, given: dict) -> dict:
         uw, ps = self.unet_widths, self.unet_patch_size
         if self.model_width is not None:
             return model_kwargs_for(model, self.model_width, uw, ps)

@@ -7,6 +7,9 @@ torch), so a configuration is checked without importing torch; a test holds them
 MODEL_NAMES = ("unet", "transunet")
 """Keys of :data:`afrlift.vision.models.MODELS`."""
 
+LIGHT_KINDS = ("brightness", "colour")
+"""Kinds of the UNET's light channels (models/light_channels.py)."""
+
 MEDIAN_KSIZES = (0, 1, 3, 5, 7)
 """Median-filter apertures [px] of the Table 1 preprocessing (0 or 1: none)."""
 

@@ -19,6 +19,11 @@ pixels, so a frame of twice the resolution costs about what the plain net costs 
 one, while the stem and the output still see and draw every pixel: the outlines of small
 particles, where the dice is decided, keep the camera's full resolution (docs/vision.md).
 
+``light_channels`` (optional, default none = the article's network) gives the net, beside the
+frame, copies of it divided by its local light (models/light_channels.py: ``"brightness"``,
+``"colour"``), so that a dimmer, tinted or unevenly lit camera looks to it like the training
+frames did (docs/vision.md).
+
 Input (N, in_channels, H, W) with H and W divisible by patch_size * 2**depth; output logits
 (N, out_channels, H, W).
 """
@@ -29,6 +34,7 @@ from torch import nn
 
 from afrlift.validation import require, require_number
 from afrlift.vision.choices import unet_stride
+from afrlift.vision.models.light_channels import LightChannels
 
 
 class DoubleConv(nn.Sequential):
@@ -48,7 +54,8 @@ class UNet(nn.Module):
     Stores its constructor arguments (``config``) so a checkpoint can rebuild it."""
 
     def __init__(self, in_channels: int = 3, width: int = 64, depth: int = 4, out_channels: int = 1,
-                 widths: tuple[int, ...] | list[int] | None = None, patch_size: int = 1) -> None:
+                 widths: tuple[int, ...] | list[int] | None = None, patch_size: int = 1,
+                 light_channels: tuple[str, ...] | list[str] = ()) -> None:
         super().__init__()
         require_number("", "in_channels", in_channels, 1, 64, integer=True)
         require_number("", "out_channels", out_channels, 1, 64, integer=True)
@@ -67,8 +74,11 @@ class UNet(nn.Module):
             self.config["widths"] = [int(c) for c in widths]
         if patch_size > 1:
             self.config["patch_size"] = int(patch_size)
+        self.light = LightChannels(light_channels)
+        if light_channels:
+            self.config["light_channels"] = list(light_channels)
         chans = list(self.config.get("widths") or [width * 2 ** k for k in range(depth)])
-        c = in_channels
+        c = self.light.channels(in_channels)
         self.stem = nn.Identity()
         if patch_size > 1:
             self.stem = nn.Sequential(nn.Conv2d(c, chans[0], patch_size, stride=patch_size, bias=False),
@@ -105,7 +115,7 @@ class UNet(nn.Module):
         s = self.stride
         if x.shape[-1] % s or x.shape[-2] % s:
             raise ValueError(f"UNet input H x W must be multiples of {s}, got {tuple(x.shape[-2:])}")
-        x = self.stem(x)
+        x = self.stem(self.light(x))
         skips = []
         for down in self.downs:
             x = down(x)
