@@ -159,3 +159,5 @@ def test_unet_with_light_channels_rebuilds_from_its_config_and_folds():
         assert torch.equal(copy(x), m(x))
     with pytest.raises(ValueError, match=r"light_channels must be one of \('brightness', 'colour'\), got 'gain'"):
         UNet(light_channels=["gain"])
+    with pytest.raises(ValueError, match=r"'in_channels' = 4 is not allowed; allowed: 3 \(RGB\) with light_channels"):
+        UNet(in_channels=4, light_channels=["brightness"])

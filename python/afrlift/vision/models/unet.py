@@ -75,6 +75,8 @@ class UNet(nn.Module):
         if patch_size > 1:
             self.config["patch_size"] = int(patch_size)
         self.light = LightChannels(light_channels)
+        require(not light_channels or in_channels == 3, "", "in_channels", in_channels,
+                "3 (RGB) with light_channels")
         if light_channels:
             self.config["light_channels"] = list(light_channels)
         chans = list(self.config.get("widths") or [width * 2 ** k for k in range(depth)])
