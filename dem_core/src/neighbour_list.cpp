@@ -57,7 +57,8 @@ void Simulation::rebuild() {
   reorder_wall_slots(order);
 
   // the last build's pairs, in the particle indices before this sort
-  OldPairs old;
+  // (swapped, not moved: the new list is built in the buffers of the one before)
+  OldPairs& old = old_pairs_;
   old.i.swap(pair_i_);
   old.j.swap(pair_j_);
   old.touch.swap(pair_touch_);
@@ -67,6 +68,7 @@ void Simulation::rebuild() {
   const size_t np = pair_i_.size();
   pair_touch_.assign(np, 1);  // so the first force pass clears the history of any pair apart
   pair_capacity_.assign(np, 0.0);
+  pair_touching_.resize(np);
   plan_pair_chunks();
 
   bin_walls(statics_dirty_);
@@ -91,13 +93,19 @@ void Simulation::wrap_periodic() {
 
 // The wall contact slots follow their particles into the cell order.
 void Simulation::reorder_wall_slots(const std::vector<int>& order) {
-  std::vector<WallSlot> slots(p_.size() * kWallSlots);
-  std::vector<uint8_t> in_use(p_.size());
-  // a particle whose slots are not in use has them all empty, as the new array starts
-  for (size_t k = 0; k < order.size(); ++k) {
-    in_use[k] = wall_in_use_[order[k]];
-    if (in_use[k])
-      std::copy_n(wall_slots_.begin() + static_cast<size_t>(order[k]) * kWallSlots, kWallSlots, slots.begin() + k * kWallSlots);
+  const size_t n = p_.size();
+  std::vector<WallSlot>& slots = spare_wall_slots_;
+  std::vector<uint8_t>& in_use = spare_wall_in_use_;
+  slots.resize(n * kWallSlots);  // new entries are empty and not in use
+  in_use.resize(n, 0);
+  for (size_t k = 0; k < n; ++k) {
+    const size_t from = static_cast<size_t>(order[k]);
+    WallSlot* to = slots.data() + k * kWallSlots;
+    if (wall_in_use_[from])
+      std::copy_n(wall_slots_.begin() + from * kWallSlots, kWallSlots, to);
+    else if (in_use[k])  // the spare's slots of k held contacts: emptied, as new ones start
+      std::fill_n(to, kWallSlots, WallSlot{});
+    in_use[k] = wall_in_use_[from];
   }
   wall_slots_.swap(slots);
   wall_in_use_.swap(in_use);

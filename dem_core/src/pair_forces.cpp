@@ -43,23 +43,31 @@ void Simulation::pair_forces() {
     PairSums* sums = pair_sums_.data() + chunk_offset_[ch];
     const int base = chunk_lo_[ch];
     std::fill(sums, sums + (chunk_hi_[ch] - base), zero);
+    // First which pairs touch, without a branch on it (which do follows no pattern along the
+    // list, and a mispredicted branch would flush the contact in flight before it): their
+    // positions in list order, so that the contact loop below adds the sums in the same order.
+    int64_t* touching = pair_touching_.data() + chunk_start_[ch];
+    int64_t count = 0;
     for (int64_t k = chunk_start_[ch]; k < chunk_start_[ch + 1]; ++k) {
+      const int i = pair_i_[k], j = pair_j_[k];
+      const double rs = p_.radius[i] + p_.radius[j];
+      const uint8_t touch = !(grid_.separation(p_.x.col(i), p_.x.col(j)).squaredNorm() >= rs * rs);
+      // A contact that just ended forgets its history (rare: most pairs stay as they were).
+      if (pair_touch_[k] > touch) {
+        pair_hist_[k].reset();
+        pair_capacity_[k] = 0.0;
+      }
+      pair_touch_[k] = touch;
+      touching[count] = k;
+      count += touch;
+    }
+    for (int64_t t = 0; t < count; ++t) {
+      const int64_t k = touching[t];
       const int i = pair_i_[k], j = pair_j_[k];
       const Vec3 d = grid_.separation(p_.x.col(i), p_.x.col(j));
       const double ri = p_.radius[i], rj = p_.radius[j];
       const double rs = ri + rj;
       const double dist2 = d.squaredNorm();
-      if (dist2 >= rs * rs) {
-        // A contact that just ended forgets its history; a pair that stays apart (most of the
-        // list) writes nothing.
-        if (pair_touch_[k]) {
-          pair_hist_[k].reset();
-          pair_touch_[k] = 0;
-          pair_capacity_[k] = 0.0;
-        }
-        continue;
-      }
-      pair_touch_[k] = 1;
       const double dist = std::sqrt(dist2);
       // Coincident centres have no normal: push them apart along x, the higher id towards +x,
       // so that the pair separates the same way whichever of the two owns it.

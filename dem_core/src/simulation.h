@@ -189,6 +189,7 @@ class Simulation {
   // not cdt), and per particle the angular velocity its other torques would give after a step
   // and the capacity of all its cdt contacts.
   std::vector<double> pair_capacity_;
+  std::vector<int64_t> pair_touching_;  // per chunk, the positions of its touching pairs (pair_forces)
   bool any_pair_capacity_ = false;
   Vec3Array w_free_;
   std::vector<double> capacity_;
@@ -208,6 +209,12 @@ class Simulation {
   std::vector<Vec3Array> mesh_at_build_;
   std::vector<WallSlot> wall_slots_;       // kWallSlots per particle
   std::vector<uint8_t> wall_in_use_;       // per particle: any of its slots holds a contact
+  // The arrays reorder_wall_slots fills at the next build (the last build's, swapped out), kept
+  // so that a build neither allocates nor clears them whole. Same invariant as the live ones:
+  // a particle whose slots are not in use has them all empty.
+  std::vector<WallSlot> spare_wall_slots_;
+  std::vector<uint8_t> spare_wall_in_use_;
+  OldPairs old_pairs_;  // the pair list before the last build: its buffers serve the next one
 };
 
 }  // namespace dem
