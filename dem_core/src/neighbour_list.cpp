@@ -62,13 +62,15 @@ void Simulation::rebuild() {
   old.i.swap(pair_i_);
   old.j.swap(pair_j_);
   old.touch.swap(pair_touch_);
-  old.hist.swap(pair_hist_);
+  old.shear.swap(pair_shear_);
+  old.rolling.swap(pair_rolling_);
   build_pairs(grid_, p_, cells_, skin_, rmin, pair_blocks_, pair_i_, pair_j_);
   carry_pair_history(order, old);
   const size_t np = pair_i_.size();
   pair_touch_.assign(np, 1);  // so the first force pass clears the history of any pair apart
   pair_capacity_.assign(np, 0.0);
   pair_touching_.resize(np);
+  pair_constants();
   plan_pair_chunks();
 
   bin_walls(statics_dirty_);
@@ -117,7 +119,8 @@ void Simulation::reorder_wall_slots(const std::vector<int>& order) {
 // indices to those of the old list.
 void Simulation::carry_pair_history(const std::vector<int>& order, const OldPairs& old) {
   const int64_t np = static_cast<int64_t>(pair_i_.size());
-  pair_hist_.assign(np, ContactHistory{});
+  pair_shear_.assign(np, Vec3::Zero());
+  pair_rolling_.assign(np, Vec3::Zero());
   // the old touching pairs by owner (CSR of their partners and list positions)
   const size_t n = p_.size();
   std::vector<int> start(n + 1, 0);
@@ -145,7 +148,28 @@ void Simulation::carry_pair_history(const std::vector<int>& order, const OldPair
     if (found < 0) found = find(b, a);
     // Stored as seen from the lower id (see pair_forces), so it reads the same whichever
     // particle owns the pair after this build.
-    if (found >= 0) pair_hist_[k] = old.hist[found];
+    if (found >= 0) {
+      pair_shear_[k] = old.shear[found];
+      pair_rolling_[k] = old.rolling[found];
+    }
+  }
+}
+
+void Simulation::pair_constants() {
+  const int64_t np = static_cast<int64_t>(pair_i_.size());
+  pair_r_eff_.resize(np);
+  pair_m_eff_.resize(np);
+  pair_flip_.resize(np);
+#pragma omp parallel for schedule(static)
+  for (int64_t k = 0; k < np; ++k) {
+    const int i = pair_i_[k], j = pair_j_[k];
+    const double ri = p_.radius[i], rj = p_.radius[j], rs = ri + rj;
+    const double mi = p_.mass[i], mj = p_.mass[j];
+    // One division serves R* = ri rj / rs and m* = mi mj / (mi + mj).
+    const double inv = 1.0 / (rs * (mi + mj));
+    pair_r_eff_[k] = ri * rj * (mi + mj) * inv;
+    pair_m_eff_[k] = mi * mj * rs * inv;
+    pair_flip_[k] = p_.id[i] > p_.id[j];
   }
 }
 

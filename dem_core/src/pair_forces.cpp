@@ -46,23 +46,25 @@ void Simulation::pair_forces() {
     // First which pairs touch, without a branch on it (which do follows no pattern along the
     // list, and a mispredicted branch would flush the contact in flight before it): their
     // positions in list order, so that the contact loop below adds the sums in the same order.
-    int64_t* touching = pair_touching_.data() + chunk_start_[ch];
-    int64_t count = 0;
-    for (int64_t k = chunk_start_[ch]; k < chunk_start_[ch + 1]; ++k) {
+    const int64_t first = chunk_start_[ch];
+    int* touching = pair_touching_.data() + first;
+    int count = 0;
+    for (int64_t k = first; k < chunk_start_[ch + 1]; ++k) {
       const int i = pair_i_[k], j = pair_j_[k];
       const double rs = p_.radius[i] + p_.radius[j];
       const uint8_t touch = !(grid_.separation(p_.x.col(i), p_.x.col(j)).squaredNorm() >= rs * rs);
       // A contact that just ended forgets its history (rare: most pairs stay as they were).
       if (pair_touch_[k] > touch) {
-        pair_hist_[k].reset();
+        pair_shear_[k].setZero();
+        pair_rolling_[k].setZero();
         pair_capacity_[k] = 0.0;
       }
       pair_touch_[k] = touch;
-      touching[count] = k;
+      touching[count] = static_cast<int>(k - first);
       count += touch;
     }
-    for (int64_t t = 0; t < count; ++t) {
-      const int64_t k = touching[t];
+    for (int t = 0; t < count; ++t) {
+      const int64_t k = first + touching[t];
       const int i = pair_i_[k], j = pair_j_[k];
       const Vec3 d = grid_.separation(p_.x.col(i), p_.x.col(j));
       const double ri = p_.radius[i], rj = p_.radius[j];
@@ -71,16 +73,14 @@ void Simulation::pair_forces() {
       const double dist = std::sqrt(dist2);
       // Coincident centres have no normal: push them apart along x, the higher id towards +x,
       // so that the pair separates the same way whichever of the two owns it.
+      const bool flip = pair_flip_[k];
       const Vec3 n = dist2 > 0.0 ? Vec3(d * (1.0 / dist))
-                                 : Vec3((p_.id[i] > p_.id[j] ? 1.0 : -1.0) * Vec3::UnitX());
-      const double mi = p_.mass[i], mj = p_.mass[j];
-      // One division serves R* = ri rj / rs and m* = mi mj / (mi + mj).
-      const double inv = 1.0 / (rs * (mi + mj));
+                                 : Vec3((flip ? 1.0 : -1.0) * Vec3::UnitX());
       ContactInput c;
       c.n = n;
       c.overlap = rs - dist;
-      c.r_eff = ri * rj * (mi + mj) * inv;
-      c.m_eff = mi * mj * rs * inv;
+      c.r_eff = pair_r_eff_[k];
+      c.m_eff = pair_m_eff_[k];
       c.arm_i = ri - 0.5 * c.overlap;
       c.arm_j = rj - 0.5 * c.overlap;
       const PairParams& pp = materials_.pair(p_.type[i], p_.type[j]);
@@ -93,12 +93,13 @@ void Simulation::pair_forces() {
       c.w_rel = wi - wj;
       // History is kept as seen from the particle with the lower id, so that a swap of owner
       // between rebuilds (equal radii) reads it with the right sign.
-      const bool flip = p_.id[i] > p_.id[j];
-      ContactHistory& h = pair_hist_[k];
       // The flip without a branch (which side has the lower id follows no pattern). The
       // rolling history is read only with rolling resistance; elsewhere its two flips, an
       // exact identity together, are skipped.
       const bool has_rolling = pp.rolling > 0.0;
+      ContactHistory h;
+      h.shear = pair_shear_[k];
+      if (has_rolling) h.rolling = pair_rolling_[k];
       negate_if(h.shear, flip);
       if (has_rolling) negate_if(h.rolling, flip);
       const ContactOutput o = contact_force(c, pp, dt_, h);
@@ -108,7 +109,8 @@ void Simulation::pair_forces() {
       si.torque += o.torque_i;
       sj.force -= o.force;
       sj.torque += o.torque_j;
-      pair_capacity_[k] = o.rolling_capacity;
+      // (a pair without rolling resistance keeps the capacity 0 its build gave it)
+      if (has_rolling) pair_capacity_[k] = o.rolling_capacity;
       if (o.rolling_capacity > 0.0) {
         // cdt: last step's couple (kept in the history, within the present capacity) acts
         // first; pair_rolling corrects it (rolling_static.h)
@@ -119,7 +121,11 @@ void Simulation::pair_forces() {
         sj.capacity += o.rolling_capacity;
       }
       negate_if(h.shear, flip);
-      if (has_rolling) negate_if(h.rolling, flip);
+      pair_shear_[k] = h.shear;
+      if (has_rolling) {
+        negate_if(h.rolling, flip);
+        pair_rolling_[k] = h.rolling;
+      }
     }
   }
 }
@@ -179,7 +185,7 @@ void Simulation::pair_rolling() {
       const int i = pair_i_[k], j = pair_j_[k];
       // the couple on i, kept as seen from the lower id (see pair_forces)
       const double sign = p_.id[i] > p_.id[j] ? -1.0 : 1.0;
-      Vec3& kept = pair_hist_[k].rolling;
+      Vec3& kept = pair_rolling_[k];
       const Vec3 previous = sign * kept;
       const Vec3 tr = cdt_pair_torque(previous, w_free_.col(i), w_free_.col(j), capacity_[i],
                                       capacity_[j], p_.inv_inertia[i], p_.inv_inertia[j],

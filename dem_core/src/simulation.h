@@ -89,10 +89,11 @@ class Simulation {
   struct OldPairs {  // the pair list of the last build, taken over by rebuild
     std::vector<int> i, j;
     std::vector<uint8_t> touch;
-    std::vector<ContactHistory> hist;
+    std::vector<Vec3> shear, rolling;
   };
   void carry_pair_history(const std::vector<int>& order, const OldPairs& old);
   void plan_pair_chunks();
+  void pair_constants();
   void bin_walls(bool statics);  // the walls in reach of each particle (statics: re-bin them)
   void add_triangles(size_t mesh, std::vector<std::array<Vec3, 3>>& corners, std::vector<int>& ids);
   void bin_static_triangles();
@@ -165,7 +166,9 @@ class Simulation {
   std::vector<int> cell_of_;
   std::vector<int> pair_i_, pair_j_;
   PairBlocks pair_blocks_;                 // build_pairs' buffers, reused between builds
-  std::vector<ContactHistory> pair_hist_;
+  // The contact history per pair, its two parts apart: a contact without rolling resistance
+  // reads and writes only the shear's 24 bytes.
+  std::vector<Vec3> pair_shear_, pair_rolling_;
   std::vector<uint8_t> pair_touch_;         // per pair: touching at the last force pass
   // Pair contacts are summed per particle straight from the pair loop (Newton's third law, as
   // LIGGGHTS and LAMMPS' USER-OMP do), into one buffer per chunk of the pair list. A chunk's
@@ -189,7 +192,10 @@ class Simulation {
   // not cdt), and per particle the angular velocity its other torques would give after a step
   // and the capacity of all its cdt contacts.
   std::vector<double> pair_capacity_;
-  std::vector<int64_t> pair_touching_;  // per chunk, the positions of its touching pairs (pair_forces)
+  // per pair, fixed between builds: R*, m* and whether i has the higher id (pair_constants)
+  std::vector<double> pair_r_eff_, pair_m_eff_;
+  std::vector<uint8_t> pair_flip_;
+  std::vector<int> pair_touching_;  // per chunk, the offsets of its touching pairs (pair_forces)
   bool any_pair_capacity_ = false;
   Vec3Array w_free_;
   std::vector<double> capacity_;

@@ -54,20 +54,22 @@ bool Simulation::remove_sunk_particles(std::vector<int>& new_index) {
   for (int64_t i = 0; i < n; ++i)
     if (!gone[i]) new_index[i] = static_cast<int>(next++);
   std::vector<int> pi, pj;
-  std::vector<ContactHistory> ph;
+  std::vector<Vec3> ps, pr;
   std::vector<uint8_t> pt;
   for (size_t k = 0; k < pair_i_.size(); ++k) {
     const int a = new_index[pair_i_[k]], b = new_index[pair_j_[k]];
     if (a < 0 || b < 0) continue;
     pi.push_back(a);
     pj.push_back(b);
-    ph.push_back(pair_hist_[k]);
+    ps.push_back(pair_shear_[k]);
+    pr.push_back(pair_rolling_[k]);
     pt.push_back(pair_touch_[k]);  // the rebuild carries the history of touching pairs only
   }
   p_.remove(gone);
   pair_i_.swap(pi);
   pair_j_.swap(pj);
-  pair_hist_.swap(ph);
+  pair_shear_.swap(ps);
+  pair_rolling_.swap(pr);
   pair_touch_.swap(pt);
   need_rebuild_ = true;
   return true;
