@@ -195,7 +195,7 @@ void Simulation::plan_pair_chunks() {
   }
   chunk_offset_[0] = 0;
   for (int c = 0; c < nc; ++c) chunk_offset_[c + 1] = chunk_offset_[c] + (chunk_hi_[c] - chunk_lo_[c]);
-  pair_sums_.resize(static_cast<size_t>(chunk_offset_[nc]));
+  pair_sums_.assign(static_cast<size_t>(chunk_offset_[nc]), PairSums{Vec3::Zero(), Vec3::Zero(), 0.0});
   const size_t n = p_.size();
   chunk_first_.assign(n, nc);
   chunk_last_.assign(n, -1);

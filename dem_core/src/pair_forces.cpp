@@ -36,13 +36,14 @@ void Simulation::compute_forces() {
 void Simulation::pair_forces() {
   const int nc = static_cast<int>(chunk_lo_.size());
   const PairSums zero{Vec3::Zero(), Vec3::Zero(), 0.0};
+  if (!sums_zero_) std::fill(pair_sums_.begin(), pair_sums_.end(), zero);
+  sums_zero_ = false;
   // Chunks go to whichever thread is free (contacts are denser at the bottom of a bed); the
   // result does not depend on which thread sums a chunk.
 #pragma omp parallel for schedule(dynamic, 1)
   for (int ch = 0; ch < nc; ++ch) {
     PairSums* sums = pair_sums_.data() + chunk_offset_[ch];
     const int base = chunk_lo_[ch];
-    std::fill(sums, sums + (chunk_hi_[ch] - base), zero);
     // First which pairs touch, without a branch on it (which do follows no pattern along the
     // list, and a mispredicted branch would flush the contact in flight before it): their
     // positions in list order, so that the contact loop below adds the sums in the same order.
@@ -137,6 +138,7 @@ void Simulation::particle_forces() {
     capacity_.resize(n);
   }
   bool any_pair_capacity = false;
+  const PairSums zero{Vec3::Zero(), Vec3::Zero(), 0.0};
 #pragma omp parallel for schedule(static) reduction(|| : any_pair_capacity)
   for (int64_t i = 0; i < n; ++i) {
     Vec3 f = p_.mass[i] * gravity_;
@@ -145,10 +147,11 @@ void Simulation::particle_forces() {
     double pair_capacity = 0.0;
     for (int ch = chunk_first_[i]; ch <= chunk_last_[i]; ++ch) {
       if (i < chunk_lo_[ch] || i >= chunk_hi_[ch]) continue;
-      const PairSums& s = pair_sums_[chunk_offset_[ch] + (i - chunk_lo_[ch])];
+      PairSums& s = pair_sums_[chunk_offset_[ch] + (i - chunk_lo_[ch])];
       f += s.force;
       t += s.torque;
       pair_capacity += s.capacity;
+      s = zero;
     }
     CdtWallSums walls;
     // A particle with no wall in reach and no wall history has no wall contact (wall_contacts
@@ -167,18 +170,19 @@ void Simulation::particle_forces() {
     p_.torque.col(i) = t;
   }
   any_pair_capacity_ = any_pair_capacity;
+  sums_zero_ = true;
 }
 
 void Simulation::pair_rolling() {
   if (!any_pair_capacity_) return;
   const int nc = static_cast<int>(chunk_lo_.size());
   const PairSums zero{Vec3::Zero(), Vec3::Zero(), 0.0};
+  sums_zero_ = false;
   // Summed per chunk and then per particle in chunk order, as the pair forces.
 #pragma omp parallel for schedule(dynamic, 1)
   for (int ch = 0; ch < nc; ++ch) {
     PairSums* sums = pair_sums_.data() + chunk_offset_[ch];
     const int base = chunk_lo_[ch];
-    std::fill(sums, sums + (chunk_hi_[ch] - base), zero);
     for (int64_t k = chunk_start_[ch]; k < chunk_start_[ch + 1]; ++k) {
       const double capacity = pair_capacity_[k];
       if (capacity <= 0.0) continue;
@@ -201,9 +205,12 @@ void Simulation::pair_rolling() {
     if (capacity_[i] <= 0.0) continue;
     for (int ch = chunk_first_[i]; ch <= chunk_last_[i]; ++ch) {
       if (i < chunk_lo_[ch] || i >= chunk_hi_[ch]) continue;
-      p_.torque.col(i) += pair_sums_[chunk_offset_[ch] + (i - chunk_lo_[ch])].torque;
+      PairSums& s = pair_sums_[chunk_offset_[ch] + (i - chunk_lo_[ch])];
+      p_.torque.col(i) += s.torque;
+      s = zero;  // only particles with a capacity receive a couple
     }
   }
+  sums_zero_ = true;
 }
 
 }  // namespace dem

@@ -181,7 +181,11 @@ class Simulation {
     double capacity;  // sum of the cdt capacities of the particle's pair contacts
   };
   static constexpr int kPairChunks = 8;
+  // Zero between force passes: whoever reads a particle's sums clears them (its lines are in the
+  // cache then), so the pair loops need no pass of their own to clear them. A force pass that
+  // stopped half-way (an exception) leaves sums_zero_ false and the next one clears them all.
   std::vector<PairSums> pair_sums_;
+  bool sums_zero_ = true;
   std::vector<int64_t> chunk_start_;       // chunk c holds pairs [chunk_start_[c], chunk_start_[c+1])
   std::vector<int> chunk_lo_, chunk_hi_;   // ... and touches particles [chunk_lo_[c], chunk_hi_[c])
   std::vector<int64_t> chunk_offset_;      // ... whose sums start at pair_sums_[chunk_offset_[c]]
