@@ -147,18 +147,25 @@ void Simulation::step(int64_t n) {
       const double* f = fs + 3 * i;
       const double* t = ts + 3 * i;
       // v += (dt/2 / m) f and w += (dt/2 / I) t, component by component as Eigen evaluates them
+      // The new values are kept in registers for the checks below: read back from memory
+      // they would wait on a store-forwarding stall (a 16-byte load of two 8-byte stores).
       const double kv = half * inv_m[i], kw = half * inv_i[i];
+      Vec3 vi(v[0], v[1], v[2]), wi(w[0], w[1], w[2]), xi(x[0], x[1], x[2]);
       if (closing_kick) {
-        for (int k = 0; k < 3; ++k) v[k] += kv * f[k];
-        for (int k = 0; k < 3; ++k) w[k] += kw * t[k];
+        for (int k = 0; k < 3; ++k) vi[k] += kv * f[k];
+        for (int k = 0; k < 3; ++k) wi[k] += kw * t[k];
       }
-      for (int k = 0; k < 3; ++k) v[k] += kv * f[k];
-      for (int k = 0; k < 3; ++k) w[k] += kw * t[k];
-      for (int k = 0; k < 3; ++k) x[k] += dt * v[k];
-      const Vec3 xi(x[0], x[1], x[2]);
+      for (int k = 0; k < 3; ++k) vi[k] += kv * f[k];
+      for (int k = 0; k < 3; ++k) wi[k] += kw * t[k];
+      for (int k = 0; k < 3; ++k) xi[k] += dt * vi[k];
+      for (int k = 0; k < 3; ++k) {
+        v[k] = vi[k];
+        w[k] = wi[k];
+        x[k] = xi[k];
+      }
       bool in_sink = false;
       for (const Sink& sk : sinks_) in_sink |= sk.contains(xi);
-      flagged |= static_cast<int>(!healthy(xi, Vec3(v[0], v[1], v[2])) || in_sink);
+      flagged |= static_cast<int>(!healthy(xi, vi) || in_sink);
       max_d2 = std::max(max_d2, (xi - Vec3(x0[3 * i], x0[3 * i + 1], x0[3 * i + 2])).squaredNorm());
     }
     time_ += dt_;
