@@ -103,11 +103,11 @@ void Simulation::reorder_wall_slots(const std::vector<int>& order) {
   for (size_t k = 0; k < n; ++k) {
     const size_t from = static_cast<size_t>(order[k]);
     WallSlot* to = slots.data() + k * kWallSlots;
-    if (wall_in_use_[from])
-      std::copy_n(wall_slots_.begin() + from * kWallSlots, kWallSlots, to);
-    else if (in_use[k])  // the spare's slots of k held contacts: emptied, as new ones start
-      std::fill_n(to, kWallSlots, WallSlot{});
-    in_use[k] = wall_in_use_[from];
+    const int used = wall_in_use_[from], spare_used = in_use[k];
+    std::copy_n(wall_slots_.begin() + from * kWallSlots, used, to);
+    // the spare's slots of k that held contacts and are not overwritten: emptied
+    if (spare_used > used) std::fill_n(to + used, spare_used - used, WallSlot{});
+    in_use[k] = static_cast<uint8_t>(used);
   }
   wall_slots_.swap(slots);
   wall_in_use_.swap(in_use);

@@ -218,10 +218,11 @@ class Simulation {
   std::vector<uint32_t> near_planes_;      // per particle: bit k set if plane k may touch it
   std::vector<Vec3Array> mesh_at_build_;
   std::vector<WallSlot> wall_slots_;       // kWallSlots per particle
-  std::vector<uint8_t> wall_in_use_;       // per particle: any of its slots holds a contact
+  // per particle: how many of its slots are in use, the first ones (the others are empty)
+  std::vector<uint8_t> wall_in_use_;
   // The arrays reorder_wall_slots fills at the next build (the last build's, swapped out), kept
   // so that a build neither allocates nor clears them whole. Same invariant as the live ones:
-  // a particle whose slots are not in use has them all empty.
+  // the slots of a particle past its count in use are empty.
   std::vector<WallSlot> spare_wall_slots_;
   std::vector<uint8_t> spare_wall_in_use_;
   OldPairs old_pairs_;  // the pair list before the last build: its buffers serve the next one

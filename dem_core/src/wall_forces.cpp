@@ -13,18 +13,20 @@ namespace {
 
 constexpr int kMaxWallCandidates = 64;
 
-// Matches this step's contacts to last step's slots: the same triangle first, then a lost
-// contact of the same mesh (the particle slid onto the next triangle); -1: a fresh contact.
-void match_wall_slots(const WallSlot* slots, const WallCandidate* cand, int nc, int* matched) {
+// Matches this step's contacts to last step's slots (the first n_slots of them; the others are
+// empty): the same triangle first, then a lost contact of the same mesh (the particle slid onto
+// the next triangle); -1: a fresh contact.
+void match_wall_slots(const WallSlot* slots, int n_slots, const WallCandidate* cand, int nc,
+                      int* matched) {
   bool used[kWallSlots] = {false};
   for (int k = 0; k < nc; ++k) {
     matched[k] = -1;
-    for (int s = 0; s < kWallSlots; ++s)
+    for (int s = 0; s < n_slots; ++s)
       if (!used[s] && slots[s].mesh == cand[k].mesh && slots[s].tri == cand[k].tri) { matched[k] = s; used[s] = true; break; }
   }
   for (int k = 0; k < nc; ++k) {
     if (matched[k] >= 0) continue;
-    for (int s = 0; s < kWallSlots; ++s)
+    for (int s = 0; s < n_slots; ++s)
       if (!used[s] && slots[s].mesh == cand[k].mesh) { matched[k] = s; used[s] = true; break; }
   }
 }
@@ -80,10 +82,12 @@ void Simulation::wall_contacts(int i, Vec3& force, Vec3& torque, CdtWallSums& ro
   WallSlot* slots = &wall_slots_[static_cast<size_t>(i) * kWallSlots];
   WallCandidate cand[kMaxWallCandidates];
   int nc = wall_candidates(i, cand);
-  // Most particles touch no wall: the one-byte flag spares them a cache miss on their slots.
+  // Only the slots in use are read or cleared (each slot is a cache line of its own, about):
+  // most particles touch no wall or one.
+  const int in_use = wall_in_use_[i];
   if (nc == 0) {
-    if (wall_in_use_[i]) {
-      for (int s = 0; s < kWallSlots; ++s) slots[s] = WallSlot{};
+    if (in_use) {
+      for (int s = 0; s < in_use; ++s) slots[s] = WallSlot{};
       wall_in_use_[i] = 0;
     }
     return;
@@ -91,7 +95,7 @@ void Simulation::wall_contacts(int i, Vec3& force, Vec3& torque, CdtWallSums& ro
   // one candidate is kept as it is (reduce_wall_candidates would keep it), without the sort
   if (nc > 1) nc = reduce_wall_candidates(cand, nc);
   int matched[kWallSlots];
-  match_wall_slots(slots, cand, nc, matched);
+  match_wall_slots(slots, in_use, cand, nc, matched);
 
   // This step's slots, built only as far as there are contacts (not all kWallSlots, each
   // zeroed and copied, for the one contact most particles at a wall have).
@@ -132,10 +136,8 @@ void Simulation::wall_contacts(int i, Vec3& force, Vec3& torque, CdtWallSums& ro
     rolling.w_ref += out.rolling_capacity * w_wall;
   }
   for (int s = 0; s < nc; ++s) slots[s] = next[s];
-  // a slot with no mesh is empty already (slots are only ever written whole)
-  for (int s = nc; s < kWallSlots; ++s)
-    if (slots[s].mesh != -1) slots[s] = WallSlot{};
-  wall_in_use_[i] = 1;
+  for (int s = nc; s < in_use; ++s) slots[s] = WallSlot{};
+  wall_in_use_[i] = static_cast<uint8_t>(nc);
 }
 
 }  // namespace dem
