@@ -125,8 +125,8 @@ void build_pairs(const CellGrid& grid, const Particles& p, const CellIndex& cell
   // order: the list is in particle order whatever thread ran which block, and each distance
   // is tested once (a count pass and a fill pass tested each twice).
   const int blocks = std::max(1, std::min(n / 64, 8 * omp_get_max_threads()));
+  // Each block's buffer keeps its length from build to build; used counts what this build wrote.
   if (static_cast<int>(found.size()) < blocks) found.resize(blocks);
-  for (auto& f : found) f.clear();
   std::vector<int> count(n + 1, 0);
 #pragma omp parallel
   {
@@ -134,6 +134,7 @@ void build_pairs(const CellGrid& grid, const Particles& p, const CellIndex& cell
 #pragma omp for schedule(dynamic, 1)
     for (int b = 0; b < blocks; ++b) {
       std::vector<std::pair<int, int>>& out = found[b];
+      size_t used = 0;
       const int lo = static_cast<int>(int64_t(n) * b / blocks), hi = static_cast<int>(int64_t(n) * (b + 1) / blocks);
       for (int i = lo; i < hi; ++i) {
         const Vec3 xi = p.x.col(i);
@@ -147,7 +148,7 @@ void build_pairs(const CellGrid& grid, const Particles& p, const CellIndex& cell
         grid.axis_range(0, c[0], reach(0), ax);
         grid.axis_range(1, c[1], reach(1), ay);
         grid.axis_range(2, c[2], reach(2), az);
-        const size_t first = out.size();
+        const size_t first = used;
         // A particle of the smallest radius owns only its equals of higher index: its scan
         // starts after itself (the test below would reject the others one by one).
         const int j_from = ri <= r_min ? i + 1 : 0;
@@ -155,17 +156,27 @@ void build_pairs(const CellGrid& grid, const Particles& p, const CellIndex& cell
           for (int cy : ay)
             for (int cx : ax) {
               const int cell = grid.index({cx, cy, cz});
-              for (int j = std::max(cells.begin(cell), j_from); j < cells.end(cell); ++j) {
+              const int jb = std::max(cells.begin(cell), j_from), je = cells.end(cell);
+              if (jb >= je) continue;
+              // Room for every candidate, so that each is written and kept or not without a
+              // branch (which are kept follows no pattern).
+              if (out.size() < used + (je - jb)) out.resize(std::max(2 * out.size(), used + (je - jb) + 64));
+              std::pair<int, int>* dst = out.data() + used;
+              size_t kept = 0;
+              for (int j = jb; j < je; ++j) {
                 const double rj = p.radius[j];
-                if (rj > ri || (rj == ri && j <= i)) continue;
                 const double cut = ri + rj + skin;
-                if (grid.separation(xi, p.x.col(j)).squaredNorm() < cut * cut) out.emplace_back(i, j);
+                const bool owned = rj < ri || (rj == ri && j > i);
+                dst[kept] = {i, j};
+                kept += owned & (grid.separation(xi, p.x.col(j)).squaredNorm() < cut * cut);
               }
+              used += kept;
             }
         // within one owner the order follows the cell walk; sort by j so it is canonical (the
         // walk is in cell order, and so in j order, unless a periodic axis wraps)
-        if (!std::is_sorted(out.begin() + first, out.end())) std::sort(out.begin() + first, out.end());
-        count[i + 1] = static_cast<int>(out.size() - first);
+        if (!std::is_sorted(out.begin() + first, out.begin() + used))
+          std::sort(out.begin() + first, out.begin() + used);
+        count[i + 1] = static_cast<int>(used - first);
       }
     }
   }
@@ -174,12 +185,12 @@ void build_pairs(const CellGrid& grid, const Particles& p, const CellIndex& cell
   pj.resize(count[n]);
 #pragma omp parallel for schedule(static)
   for (int b = 0; b < blocks; ++b) {
-    const int lo = static_cast<int>(int64_t(n) * b / blocks);
-    size_t at = static_cast<size_t>(count[lo]);
-    for (const auto& [i, j] : found[b]) {
-      pi[at] = i;
-      pj[at] = j;
-      ++at;
+    const int lo = static_cast<int>(int64_t(n) * b / blocks), hi = static_cast<int>(int64_t(n) * (b + 1) / blocks);
+    const std::pair<int, int>* pairs = found[b].data();
+    const int m = count[hi] - count[lo];
+    for (int e = 0; e < m; ++e) {
+      pi[count[lo] + e] = pairs[e].first;
+      pj[count[lo] + e] = pairs[e].second;
     }
   }
 }
