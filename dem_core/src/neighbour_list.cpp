@@ -70,6 +70,7 @@ void Simulation::rebuild() {
   pair_touch_.assign(np, 1);  // so the first force pass clears the history of any pair apart
   pair_capacity_.assign(np, 0.0);
   pair_touching_.resize(np);
+  pair_separation_.resize(np);
   pair_constants();
   plan_pair_chunks();
 

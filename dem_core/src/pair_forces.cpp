@@ -49,11 +49,13 @@ void Simulation::pair_forces() {
     // positions in list order, so that the contact loop below adds the sums in the same order.
     const int64_t first = chunk_start_[ch];
     int* touching = pair_touching_.data() + first;
+    Vec3* sep = pair_separation_.data() + first;
     int count = 0;
     for (int64_t k = first; k < chunk_start_[ch + 1]; ++k) {
       const int i = pair_i_[k], j = pair_j_[k];
       const double rs = p_.radius[i] + p_.radius[j];
-      const uint8_t touch = !(grid_.separation(p_.x.col(i), p_.x.col(j)).squaredNorm() >= rs * rs);
+      const Vec3 d = grid_.separation(p_.x.col(i), p_.x.col(j));
+      const uint8_t touch = !(d.squaredNorm() >= rs * rs);
       // A contact that just ended forgets its history (rare: most pairs stay as they were).
       if (pair_touch_[k] > touch) {
         pair_shear_[k].setZero();
@@ -62,12 +64,13 @@ void Simulation::pair_forces() {
       }
       pair_touch_[k] = touch;
       touching[count] = static_cast<int>(k - first);
+      sep[count] = d;
       count += touch;
     }
     for (int t = 0; t < count; ++t) {
       const int64_t k = first + touching[t];
       const int i = pair_i_[k], j = pair_j_[k];
-      const Vec3 d = grid_.separation(p_.x.col(i), p_.x.col(j));
+      const Vec3 d = sep[t];
       const double ri = p_.radius[i], rj = p_.radius[j];
       const double rs = ri + rj;
       const double dist2 = d.squaredNorm();

@@ -199,6 +199,7 @@ class Simulation {
   // per pair, fixed between builds: R*, m* and whether i has the higher id (pair_constants)
   std::vector<double> pair_r_eff_, pair_m_eff_;
   std::vector<uint8_t> pair_flip_;
+  std::vector<Vec3> pair_separation_;
   std::vector<int> pair_touching_;  // per chunk, the offsets of its touching pairs (pair_forces)
   bool any_pair_capacity_ = false;
   Vec3Array w_free_;
