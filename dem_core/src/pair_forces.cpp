@@ -159,8 +159,14 @@ void Simulation::particle_forces() {
     CdtWallSums walls;
     // A particle with no wall in reach and no wall history has no wall contact (wall_contacts
     // would find none and write nothing): most particles, spared the call.
-    if (wall_start_[i] != wall_start_[i + 1] || near_planes_[i] != 0u || wall_in_use_[i])
-      wall_contacts(static_cast<int>(i), f, t, walls);
+    // (through copies: f and t stay in registers, where a 16-byte read of them from memory
+    // would stall on the 8-byte stores that wrote them)
+    if (wall_start_[i] != wall_start_[i + 1] || near_planes_[i] != 0u || wall_in_use_[i]) {
+      Vec3 fw = f, tw = t;
+      wall_contacts(static_cast<int>(i), fw, tw, walls);
+      f = fw;
+      t = tw;
+    }
     const double capacity = pair_capacity + walls.capacity;
     if (capacity > 0.0) {
       const Vec3 w_free = p_.omega.col(i) + dt_ * p_.inv_inertia[i] * t;
