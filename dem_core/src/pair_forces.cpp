@@ -14,6 +14,8 @@ namespace dem {
 
 namespace {
 
+constexpr int64_t kWallPrefetch = 16;  // particles ahead (particle_forces)
+
 // v = -v if flip: the sign bits flipped by an XOR, which is what negation does, bit for bit.
 inline void negate_if(Vec3& v, bool flip) {
   const uint64_t mask = static_cast<uint64_t>(flip) << 63;
@@ -144,6 +146,13 @@ void Simulation::particle_forces() {
   const PairSums zero{Vec3::Zero(), Vec3::Zero(), 0.0};
 #pragma omp parallel for schedule(static) reduction(|| : any_pair_capacity)
   for (int64_t i = 0; i < n; ++i) {
+    // The walls are visited for some particles only, too sparsely for the hardware to
+    // prefetch what they read: the position and the first wall slot of a particle a few ahead.
+    if (i + kWallPrefetch < n) {
+      __builtin_prefetch(p_.x.col(i + kWallPrefetch).data());
+      if (wall_in_use_[i + kWallPrefetch])
+        __builtin_prefetch(&wall_slots_[static_cast<size_t>(i + kWallPrefetch) * kWallSlots]);
+    }
     Vec3 f = p_.mass[i] * gravity_;
     if (air_.enabled) f += drag_force(air_, p_.v.col(i), p_.radius[i]);
     Vec3 t = Vec3::Zero();
