@@ -178,6 +178,7 @@ void Simulation::plan_pair_chunks() {
   const int64_t np = static_cast<int64_t>(pair_i_.size());
   const int nc = std::max(kPairChunks, threads_);
   chunk_start_.resize(nc + 1);
+  chunk_touching_.assign(nc, 0);
   chunk_lo_.assign(nc, 0);
   chunk_hi_.assign(nc, 0);
   chunk_offset_.resize(nc + 1);

@@ -69,6 +69,7 @@ void Simulation::pair_forces() {
       sep[count] = d;
       count += touch;
     }
+    chunk_touching_[ch] = count;
     for (int t = 0; t < count; ++t) {
       const int64_t k = first + touching[t];
       const int i = pair_i_[k], j = pair_j_[k];
@@ -201,12 +202,16 @@ void Simulation::pair_rolling() {
   for (int ch = 0; ch < nc; ++ch) {
     PairSums* sums = pair_sums_.data() + chunk_offset_[ch];
     const int base = chunk_lo_[ch];
-    for (int64_t k = chunk_start_[ch]; k < chunk_start_[ch + 1]; ++k) {
+    // only touching pairs have a capacity: the others are not visited
+    const int64_t first = chunk_start_[ch];
+    const int* touching = pair_touching_.data() + first;
+    for (int t = 0; t < chunk_touching_[ch]; ++t) {
+      const int64_t k = first + touching[t];
       const double capacity = pair_capacity_[k];
       if (capacity <= 0.0) continue;
       const int i = pair_i_[k], j = pair_j_[k];
       // the couple on i, kept as seen from the lower id (see pair_forces)
-      const double sign = p_.id[i] > p_.id[j] ? -1.0 : 1.0;
+      const double sign = pair_flip_[k] ? -1.0 : 1.0;
       Vec3& kept = pair_rolling_[k];
       const Vec3 previous = sign * kept;
       const Vec3 tr = cdt_pair_torque(previous, w_free_.col(i), w_free_.col(j), capacity_[i],

@@ -200,7 +200,8 @@ class Simulation {
   std::vector<double> pair_r_eff_, pair_m_eff_;
   std::vector<uint8_t> pair_flip_;
   std::vector<Vec3> pair_separation_;
-  std::vector<int> pair_touching_;  // per chunk, the offsets of its touching pairs (pair_forces)
+  // per chunk, the offsets of its touching pairs at the last force pass, and how many
+  std::vector<int> pair_touching_, chunk_touching_;
   bool any_pair_capacity_ = false;
   Vec3Array w_free_;
   std::vector<double> capacity_;
