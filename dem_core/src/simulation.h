@@ -213,6 +213,9 @@ class Simulation {
   std::vector<int> wall_start_, wall_items_;
   std::vector<std::vector<int>> wall_items_by_thread_;
   std::vector<std::array<Vec3, 3>> moving_corners_;  // moving triangles at the last build
+  // the static triangles' corners by global id, side by side: a wall test reads one record
+  // instead of a triangle's three vertex indices and then three vertices
+  std::vector<std::array<Vec3, 3>> static_corners_;
   std::vector<int> moving_ids_;            // ... their global triangle ids, from first_moving_id_
   int first_moving_id_ = 0;
   CellIndex moving_bins_;                  // ... by occupied cell

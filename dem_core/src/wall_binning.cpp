@@ -37,11 +37,11 @@ void Simulation::add_triangles(size_t m, std::vector<std::array<Vec3, 3>>& corne
 
 void Simulation::bin_static_triangles() {
   tri_refs_.clear();
-  std::vector<std::array<Vec3, 3>> corners;
+  static_corners_.clear();
   std::vector<int> ids;
   for (size_t m = 0; m < meshes_.size(); ++m)
-    if (!meshes_[m].is_plane && !meshes_[m].moving()) add_triangles(m, corners, ids);
-  bin_triangles(grid_, corners, ids, grid_rmax_ + skin_, nullptr, static_bins_);
+    if (!meshes_[m].is_plane && !meshes_[m].moving()) add_triangles(m, static_corners_, ids);
+  bin_triangles(grid_, static_corners_, ids, grid_rmax_ + skin_, nullptr, static_bins_);
 }
 
 // Moving triangles (buckets, a drum) move every step and are binned again at every build,
@@ -63,12 +63,9 @@ void Simulation::walls_in_reach_of(int64_t i, std::vector<int>& out) const {
   const int cell = cell_of_[i];
   for (int e = static_bins_.begin(cell); e < static_bins_.end(cell); ++e) {
     const int id = static_bins_.item(e);
-    const TriangleRef ref = tri_refs_[id];
-    const Mesh& mesh = meshes_[ref.mesh];
-    const auto& tri = mesh.triangles[ref.tri];
-    const Vec3 a = mesh.vertices.col(tri[0]), b = mesh.vertices.col(tri[1]), c = mesh.vertices.col(tri[2]);
-    if (triangle_box_distance2(x, a, b, c) <= reject2 &&
-        (x - closest_point_on_triangle(x, a, b, c).point).squaredNorm() <= reach2)
+    const auto& c = static_corners_[id];
+    if (triangle_box_distance2(x, c[0], c[1], c[2]) <= reject2 &&
+        (x - closest_point_on_triangle(x, c[0], c[1], c[2]).point).squaredNorm() <= reach2)
       out.push_back(id);
   }
   // ids ascending within a cell, so the list keeps the order of the triangles

@@ -39,16 +39,29 @@ int Simulation::wall_candidates(int i, WallCandidate* cand) const {
   const double reject2 = r * r * kBoxRejectMargin;
   int nc = 0;
   for (int e = wall_start_[i]; e < wall_start_[i + 1]; ++e) {
-    const TriangleRef ref = tri_refs_[wall_items_[e]];
-    const Mesh& m = meshes_[ref.mesh];
-    const auto& t = m.triangles[ref.tri];
-    const Vec3 a = m.vertices.col(t[0]), b = m.vertices.col(t[1]), c = m.vertices.col(t[2]);
+    const int id = wall_items_[e];
+    Vec3 a, b, c;
+    if (id < first_moving_id_) {
+      const std::array<Vec3, 3>& corners = static_corners_[id];
+      a = corners[0];
+      b = corners[1];
+      c = corners[2];
+    } else {  // a moving triangle: where its mesh is at this step
+      const TriangleRef ref = tri_refs_[id];
+      const Mesh& m = meshes_[ref.mesh];
+      const auto& t = m.triangles[ref.tri];
+      a = m.vertices.col(t[0]);
+      b = m.vertices.col(t[1]);
+      c = m.vertices.col(t[2]);
+    }
     // a box out of reach rules the triangle out without the closest point (most of a flat
     // floor's triangles near a sphere resting on one)
     if (triangle_box_distance2(x, a, b, c) > reject2) continue;
     const ClosestPoint cp = closest_point_on_triangle(x, a, b, c);
     const double d2 = (x - cp.point).squaredNorm();
     if (d2 >= r * r || d2 == 0.0 || nc >= kMaxWallCandidates) continue;
+    const TriangleRef ref = tri_refs_[id];
+    const auto& t = meshes_[ref.mesh].triangles[ref.tri];
     WallCandidate& w = cand[nc++];
     w.mesh = ref.mesh;
     w.tri = ref.tri;
