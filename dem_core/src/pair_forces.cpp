@@ -51,7 +51,7 @@ void Simulation::pair_forces() {
     // positions in list order, so that the contact loop below adds the sums in the same order.
     const int64_t first = chunk_start_[ch];
     int* touching = pair_touching_.data() + first;
-    Vec3* sep = pair_separation_.data() + first;
+    Vec3* sep = separation_by_thread_[omp_get_thread_num()].data();
     int count = 0;
     for (int64_t k = first; k < chunk_start_[ch + 1]; ++k) {
       const int i = pair_i_[k], j = pair_j_[k];

@@ -199,7 +199,7 @@ class Simulation {
   // per pair, fixed between builds: R*, m* and whether i has the higher id (pair_constants)
   std::vector<double> pair_r_eff_, pair_m_eff_;
   std::vector<uint8_t> pair_flip_;
-  std::vector<Vec3> pair_separation_;
+  std::vector<std::vector<Vec3>> separation_by_thread_;  // the touching pairs' separations (pair_forces)
   // per chunk, the offsets of its touching pairs at the last force pass, and how many
   std::vector<int> pair_touching_, chunk_touching_;
   bool any_pair_capacity_ = false;
