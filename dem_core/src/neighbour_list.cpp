@@ -144,13 +144,15 @@ void Simulation::carry_pair_history(const std::vector<int>& order, const OldPair
 #pragma omp parallel for schedule(static)
   for (int64_t k = 0; k < np; ++k) {
     const int a = order[pair_i_[k]], b = order[pair_j_[k]];
+    // Kept as seen from the owner (see pair_forces): negated (exactly) when the other one of
+    // the two owns the pair now, as with equal radii the indices can decide either way.
     int found = find(a, b);
-    if (found < 0) found = find(b, a);
-    // Stored as seen from the lower id (see pair_forces), so it reads the same whichever
-    // particle owns the pair after this build.
     if (found >= 0) {
       pair_shear_[k] = old.shear[found];
       pair_rolling_[k] = old.rolling[found];
+    } else if ((found = find(b, a)) >= 0) {
+      pair_shear_[k] = -old.shear[found];
+      pair_rolling_[k] = -old.rolling[found];
     }
   }
 }

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 
 #include "simulation.h"
 
@@ -15,17 +14,6 @@ namespace dem {
 namespace {
 
 constexpr int64_t kWallPrefetch = 16;  // particles ahead (particle_forces)
-
-// v = -v if flip: the sign bits flipped by an XOR, which is what negation does, bit for bit.
-inline void negate_if(Vec3& v, bool flip) {
-  const uint64_t mask = static_cast<uint64_t>(flip) << 63;
-  for (int k = 0; k < 3; ++k) {
-    uint64_t b;
-    std::memcpy(&b, &v[k], sizeof b);
-    b ^= mask;
-    std::memcpy(&v[k], &b, sizeof b);
-  }
-}
 
 }  // namespace
 
@@ -98,17 +86,12 @@ void Simulation::pair_forces() {
       const Vec3 wi = p_.omega.col(i), wj = p_.omega.col(j);
       c.v_rel = p_.v.col(i) - p_.v.col(j) - (c.arm_i * wi + c.arm_j * wj).cross(c.n);
       c.w_rel = wi - wj;
-      // History is kept as seen from the particle with the lower id, so that a swap of owner
-      // between rebuilds (equal radii) reads it with the right sign.
-      // The flip without a branch (which side has the lower id follows no pattern). The
-      // rolling history is read only with rolling resistance; elsewhere its two flips, an
-      // exact identity together, are skipped.
+      // The history is kept as seen from the pair's owner i (a build that swaps the owner
+      // negates it, carry_pair_history); the rolling part is read only with rolling resistance.
       const bool has_rolling = pp.rolling > 0.0;
       ContactHistory h;
       h.shear = pair_shear_[k];
       if (has_rolling) h.rolling = pair_rolling_[k];
-      negate_if(h.shear, flip);
-      if (has_rolling) negate_if(h.rolling, flip);
       const ContactOutput o = contact_force(c, pp, dt_, h);
       PairSums& si = sums[i - base];
       PairSums& sj = sums[j - base];
@@ -127,12 +110,8 @@ void Simulation::pair_forces() {
         si.capacity += o.rolling_capacity;
         sj.capacity += o.rolling_capacity;
       }
-      negate_if(h.shear, flip);
       pair_shear_[k] = h.shear;
-      if (has_rolling) {
-        negate_if(h.rolling, flip);
-        pair_rolling_[k] = h.rolling;
-      }
+      if (has_rolling) pair_rolling_[k] = h.rolling;
     }
   }
 }
@@ -210,14 +189,13 @@ void Simulation::pair_rolling() {
       const double capacity = pair_capacity_[k];
       if (capacity <= 0.0) continue;
       const int i = pair_i_[k], j = pair_j_[k];
-      // the couple on i, kept as seen from the lower id (see pair_forces)
-      const double sign = pair_flip_[k] ? -1.0 : 1.0;
+      // the couple on i (kept as seen from the owner i, see pair_forces)
       Vec3& kept = pair_rolling_[k];
-      const Vec3 previous = sign * kept;
+      const Vec3 previous = kept;
       const Vec3 tr = cdt_pair_torque(previous, w_free_.col(i), w_free_.col(j), capacity_[i],
                                       capacity_[j], p_.inv_inertia[i], p_.inv_inertia[j],
                                       capacity, p_.omega.col(i) - p_.omega.col(j), dt_);
-      kept = sign * tr;
+      kept = tr;
       sums[i - base].torque += tr - previous;  // the previous couple is already applied
       sums[j - base].torque -= tr - previous;
     }
