@@ -137,9 +137,15 @@ void Simulation::wall_contacts(int i, Vec3& force, Vec3& torque, CdtWallSums& ro
     c.arm_j = 0.0;
     const PairParams& pp = materials_.pair(p_.type[i], m.type);
     c.area = pp.cohesion > 0.0 ? contact_area_wall(c.overlap, r) : 0.0;
-    const Vec3 v_wall = m.is_plane ? Vec3::Zero() : m.pose.velocity_at(cw.point);
-    const Vec3 w_wall = m.is_plane ? Vec3::Zero() : m.pose.omega;
-    c.v_rel = v - c.arm_i * w.cross(c.n) - v_wall;
+    // (component by component, as Eigen evaluates it: built in registers, not read back from
+    // the stack a vector at a time, which stalls on the scalar stores that wrote it)
+    Vec3 v_wall = Vec3::Zero(), w_wall = Vec3::Zero();
+    if (!m.is_plane) {
+      v_wall = m.pose.velocity_at(cw.point);
+      w_wall = m.pose.omega;
+    }
+    const Vec3 wxn = w.cross(c.n);
+    for (int k = 0; k < 3; ++k) c.v_rel[k] = v[k] - c.arm_i * wxn[k] - v_wall[k];
     c.w_rel = w - w_wall;
     const ContactOutput out = contact_force(c, pp, dt_, next[k].history);
     force += out.force;
