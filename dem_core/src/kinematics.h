@@ -78,7 +78,13 @@ struct RigidPose {
   Vec3 v_lin = Vec3::Zero();
   Vec3 omega = Vec3::Zero();
   Vec3 pivot = Vec3::Zero();
-  Vec3 velocity_at(const Vec3& x) const { return v_lin + omega.cross(x - pivot); }
+  // v_lin + omega x (x - pivot), written out as Eigen evaluates it (the same bits): its
+  // scalars stay in registers for the caller, not stored and read back as a vector.
+  Vec3 velocity_at(const Vec3& x) const {
+    const double r0 = x[0] - pivot[0], r1 = x[1] - pivot[1], r2 = x[2] - pivot[2];
+    return Vec3(v_lin[0] + (omega[1] * r2 - omega[2] * r1), v_lin[1] + (omega[2] * r0 - omega[0] * r2),
+                v_lin[2] + (omega[0] * r1 - omega[1] * r0));
+  }
 };
 
 RigidPose pose_at(const Motion& m, double time, const std::vector<Belt>& belts);
