@@ -136,18 +136,21 @@ void build_pairs(const CellGrid& grid, const Particles& p, const CellIndex& cell
       std::vector<std::pair<int, int>>& out = found[b];
       size_t used = 0;
       const int lo = static_cast<int>(int64_t(n) * b / blocks), hi = static_cast<int>(int64_t(n) * (b + 1) / blocks);
+      double reach_radius = -1.0;  // the radius the reach below is for
+      std::array<int, 3> reach{};
       for (int i = lo; i < hi; ++i) {
         const Vec3 xi = p.x.col(i);
         const double ri = p.radius[i];
         const std::array<int, 3> c = grid.coords(xi);
-        const Vec3& h = grid.size();
-        // reach in cells, at most the axis (a radius spread of 1e9 would overflow an int)
-        auto reach = [&](int k) {
-          return static_cast<int>(std::min<double>(grid.dims()[k], std::ceil((2 * ri + skin) / h[k])));
-        };
-        grid.axis_range(0, c[0], reach(0), ax);
-        grid.axis_range(1, c[1], reach(1), ay);
-        grid.axis_range(2, c[2], reach(2), az);
+        if (ri != reach_radius) {  // the same for every particle of a radius
+          // reach in cells, at most the axis (a radius spread of 1e9 would overflow an int)
+          for (int k = 0; k < 3; ++k)
+            reach[k] = static_cast<int>(std::min<double>(grid.dims()[k], std::ceil((2 * ri + skin) / grid.size()[k])));
+          reach_radius = ri;
+        }
+        grid.axis_range(0, c[0], reach[0], ax);
+        grid.axis_range(1, c[1], reach[1], ay);
+        grid.axis_range(2, c[2], reach[2], az);
         const size_t first = used;
         // A particle of the smallest radius owns only its equals of higher index: its scan
         // starts after itself (the test below would reject the others one by one).

@@ -174,7 +174,6 @@ void Simulation::particle_forces() {
 void Simulation::pair_rolling() {
   if (!any_pair_capacity_) return;
   const int nc = static_cast<int>(chunk_lo_.size());
-  const PairSums zero{Vec3::Zero(), Vec3::Zero(), 0.0};
   sums_zero_ = false;
   // Summed per chunk and then per particle in chunk order, as the pair forces.
 #pragma omp parallel for schedule(dynamic, 1)
@@ -208,7 +207,7 @@ void Simulation::pair_rolling() {
       if (i < chunk_lo_[ch] || i >= chunk_hi_[ch]) continue;
       PairSums& s = pair_sums_[chunk_offset_[ch] + (i - chunk_lo_[ch])];
       p_.torque.col(i) += s.torque;
-      s = zero;  // only particles with a capacity receive a couple
+      s.torque.setZero();  // the couples are all this pass wrote
     }
   }
   sums_zero_ = true;
