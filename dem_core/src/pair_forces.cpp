@@ -34,9 +34,11 @@ void Simulation::pair_forces() {
   for (int ch = 0; ch < nc; ++ch) {
     PairSums* sums = pair_sums_.data() + chunk_offset_[ch];
     const int base = chunk_lo_[ch];
-    // First which pairs touch, without a branch on it (which do follows no pattern along the
-    // list, and a mispredicted branch would flush the contact in flight before it): their
-    // positions in list order, so that the contact loop below adds the sums in the same order.
+    // First which pairs touch, without a branch on it (which pairs do follows no pattern along
+    // the list, and a mispredicted branch would flush the contact in flight before it): their
+    // positions in list order, so that the contact loop below adds the sums in the same order,
+    // with their separations (kept in a buffer the size of a chunk, reused chunk after chunk,
+    // which stays in the cache, where the positions would be gathered again).
     const int64_t first = chunk_start_[ch];
     int* touching = pair_touching_.data() + first;
     Vec3* sep = separation_by_thread_[omp_get_thread_num()].data();

@@ -196,7 +196,8 @@ class Simulation {
   // not cdt), and per particle the angular velocity its other torques would give after a step
   // and the capacity of all its cdt contacts.
   std::vector<double> pair_capacity_;
-  // per pair, fixed between builds: R*, m* and whether i has the higher id (pair_constants)
+  // per pair, fixed between builds (pair_constants): R*, m*, and whether i has the higher id
+  // (which way coincident centres are pushed apart)
   std::vector<double> pair_r_eff_, pair_m_eff_;
   std::vector<uint8_t> pair_flip_;
   std::vector<std::vector<Vec3>> separation_by_thread_;  // the touching pairs' separations (pair_forces)
