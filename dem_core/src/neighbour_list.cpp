@@ -184,12 +184,10 @@ void Simulation::plan_pair_chunks() {
   chunk_hi_.assign(nc, 0);
   chunk_offset_.resize(nc + 1);
   for (int c = 0; c <= nc; ++c) chunk_start_[c] = np * c / nc;
-  // one separation buffer per thread, for a chunk at a time (pair_forces): reused from chunk
-  // to chunk, it stays in the cache
-  int64_t longest = 0;
-  for (int c = 0; c < nc; ++c) longest = std::max(longest, chunk_start_[c + 1] - chunk_start_[c]);
-  separation_by_thread_.resize(std::max(threads_, omp_get_max_threads()));
-  for (std::vector<Vec3>& buffer : separation_by_thread_) buffer.resize(longest);
+  // the separation buffers of pair_forces hold a chunk
+  longest_chunk_ = 0;
+  for (int c = 0; c < nc; ++c) longest_chunk_ = std::max(longest_chunk_, chunk_start_[c + 1] - chunk_start_[c]);
+  for (std::vector<Vec3>& buffer : separation_by_thread_) buffer.resize(longest_chunk_);
 #pragma omp parallel for schedule(static)
   for (int c = 0; c < nc; ++c) {
     int lo = std::numeric_limits<int>::max(), hi = -1;

@@ -28,6 +28,11 @@ void Simulation::pair_forces() {
   const PairSums zero{Vec3::Zero(), Vec3::Zero(), 0.0};
   if (!sums_zero_) std::fill(pair_sums_.begin(), pair_sums_.end(), zero);
   sums_zero_ = false;
+  // One separation buffer per thread of the team, reused from chunk to chunk (it stays in the
+  // cache); more are made only when the thread count grows (set_threads between steps).
+  const size_t team = static_cast<size_t>(omp_get_max_threads());
+  if (separation_by_thread_.size() < team)
+    separation_by_thread_.resize(team, std::vector<Vec3>(static_cast<size_t>(longest_chunk_)));
   // Chunks go to whichever thread is free (contacts are denser at the bottom of a bed); the
   // result does not depend on which thread sums a chunk.
 #pragma omp parallel for schedule(dynamic, 1)

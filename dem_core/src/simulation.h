@@ -201,6 +201,7 @@ class Simulation {
   std::vector<double> pair_r_eff_, pair_m_eff_;
   std::vector<uint8_t> pair_flip_;
   std::vector<std::vector<Vec3>> separation_by_thread_;  // the touching pairs' separations (pair_forces)
+  int64_t longest_chunk_ = 0;  // pairs in the longest chunk
   // per chunk, the offsets of its touching pairs at the last force pass, and how many
   std::vector<int> pair_touching_, chunk_touching_;
   bool any_pair_capacity_ = false;

@@ -108,6 +108,27 @@ def test_same_run_on_one_and_two_threads_gives_the_same_bits(wood):
     np.testing.assert_array_equal(a["omega"], b["omega"])
 
 
+def test_thread_count_changed_between_steps_gives_the_same_bits():
+    # dem_set_threads between steps (as tools/bench_dem.py alternates 1 and 2 threads): the
+    # force pass's per-thread buffers follow the new team, and the bits do not change
+    from afrlift.dem._library import lib
+
+    def run(threads_after):
+        with Simulation(dt=2e-5, domain=((0, 0, 0), (0.15, 0.15, 0.3)), threads=1) as sim:
+            t = sim.add_material(Material(young=5e6, poisson=0.3, density=700.0, restitution=0.4,
+                                          friction=0.5))
+            sim.add_plane((0, 0, 0), (0, 0, 1), t)
+            sim.insert_box((0, 0, 0.0), (0.15, 0.15, 0.3), [0.005], [1.0], t, mass=0.1, seed=3)
+            sim.step(500)
+            for threads in threads_after:
+                sim._call(lib.dem_set_threads, threads)
+                sim.step(200)
+            return sim.extract_atoms()
+    a, b = run([1, 1, 1]), run([2, 1, 4])
+    np.testing.assert_array_equal(a["x"], b["x"])
+    np.testing.assert_array_equal(a["omega"], b["omega"])
+
+
 def test_extract_variable_knows_kinetic_energy(wood):
     with Simulation(dt=1e-5, gravity=(0, 0, 0), domain=((0, 0, 0), (1, 1, 1))) as sim:
         t = sim.add_material(wood)
