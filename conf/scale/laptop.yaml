@@ -3,8 +3,8 @@
 # materials, geometry and physics; shrinks only counts: a periodic 13 cm slice, one bucket
 # per record, the experiment's training contexts, each filled over the 0.05 m/s grid (31 records),
 # 320 x 608 images (square pixels over the 0.51 x 0.97 m window, 627 px/m: the 5 mm particles
-# are 3.1 px in radius), a thin UNET behind a stride-2 patch stem trained for 2400 optimizer
-# steps on crops (about 5 minutes of two cores, docs/vision.md), the reward on the masks
+# are 3.1 px in radius), a thin UNET behind a stride-2 patch stem trained for 4800 optimizer
+# steps on crops (about 6.5 minutes of two cores, docs/vision.md), the reward on the masks
 # reduced to 160 x 304, 2 A3C workers x 1000 episodes.
 scene:
   slice: true
@@ -27,16 +27,18 @@ vision:
   # looks like the training frames (shifted-set dice 0.65 against 0.63 on wood, docs/vision.md)
   unet_light_channels: [brightness]
   # median_ksize 0: a 3 px median erases the smallest particles it should keep (docs/vision.md).
-  # The budget is 2400 optimizer steps (about 5 minutes on two idle cores: 0.11 s a step of
-  # batch 8 on 192 x 320 crops, plus the per-epoch scoring), annealed by cosine over the steps,
+  # The budget is 4800 optimizer steps (about 6.5 minutes on two idle cores: 0.07 s a step of
+  # batch 8 on 128 x 224 crops, plus the per-epoch scoring), annealed by cosine over the steps,
   # so the same config trains the same network on any machine; time_limit_s (CPU seconds per
   # thread) is a safety cap only. The learning rate stays the model group's (the article's:
-  # UNET 1e-3, TransUNET 1e-4). A UNET trains on 192 x 320 crops, 80 % of them centred on
-  # material, 6 per image and epoch: the discharge covers ~1 % of a frame, and whole frames
-  # spent the budget on casing (docs/vision.md). TransUNET trains on whole frames (its input
-  # size is fixed).
-  crop_size: [192, 320]
-  train: {epochs: 30, steps: 2400, num_threads: 2, batch_size: 8, lr_schedule: cosine_steps,
+  # UNET 1e-3, TransUNET 1e-4; 3e-3 gave the same dice). A UNET trains on crops, 80 % of them
+  # centred on material, 6 per image and epoch: the discharge covers ~1 % of a frame, and whole
+  # frames spent the budget on casing. Twice the steps on crops of half the pixels: wood
+  # 0.895 / 0.676 (test / shifted dice) against 0.882 / 0.651 for 2400 steps on 192 x 320, in
+  # 387 s against 336 s (docs/vision.md). TransUNET trains on whole frames (its input size is
+  # fixed).
+  crop_size: [128, 224]
+  train: {epochs: 30, steps: 4800, num_threads: 2, batch_size: 8, lr_schedule: cosine_steps,
           median_ksize: 0, time_limit_s: 1800.0, time_clock: cpu, patience: 10,
           crops_per_image: 6, crop_foreground: 0.8}
 reward:

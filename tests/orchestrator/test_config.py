@@ -87,7 +87,7 @@ def test_transunet_group_uses_the_articles_learning_rate(tmp_path):
 
 def test_laptop_unet_trains_on_crops_and_full_scale_on_whole_frames(tmp_path):
     plan = plan_of(["+experiment=wood"], tmp_path)
-    assert plan.train.crop_size == (192, 320) and plan.train.crops_per_image == 6
+    assert plan.train.crop_size == (128, 224) and plan.train.crops_per_image == 6
     laptop = {"widths": [8, 8, 16, 32], "patch_size": 2, "light_channels": ["brightness"]}
     assert plan.train.model_kwargs == laptop   # thin deep levels
     alone = plan_of(["+experiment=wood", "vision.model_width=null"], tmp_path)
