@@ -23,24 +23,25 @@ vision:
   # (docs/vision.md); oneDNN's kernels want multiples of 8 channels.
   unet_widths: [8, 8, 16, 32]
   unet_patch_size: 2
-  # beside the frame, the frame divided by its local luminance: a dimmer or unevenly lit camera
-  # looks like the training frames (shifted-set dice 0.65 against 0.63 on wood, docs/vision.md)
-  unet_light_channels: [brightness]
+  # beside the frame, the frame divided by its local luminance and the local contrast of its
+  # logarithm: a dimmer, tinted, unevenly lit camera or another tone curve looks like the
+  # training frames (docs/vision.md)
+  unet_light_channels: [brightness, contrast]
   # median_ksize 0: a 3 px median erases the smallest particles it should keep (docs/vision.md).
-  # The budget is 4800 optimizer steps (about 6.5 minutes on two idle cores: 0.07 s a step of
-  # batch 8 on 128 x 224 crops, plus the per-epoch scoring), annealed by cosine over the steps,
-  # so the same config trains the same network on any machine; time_limit_s (CPU seconds per
-  # thread) is a safety cap only. The learning rate stays the model group's (the article's:
-  # UNET 1e-3, TransUNET 1e-4; 3e-3 gave the same dice). A UNET trains on crops, 80 % of them
-  # centred on material, 6 per image and epoch: the discharge covers ~1 % of a frame, and whole
-  # frames spent the budget on casing. Twice the steps on crops of half the pixels: wood
-  # 0.895 / 0.676 (test / shifted dice) against 0.882 / 0.651 for 2400 steps on 192 x 320, in
-  # 387 s against 336 s (docs/vision.md). TransUNET trains on whole frames (its input size is
-  # fixed).
+  # The budget is 4800 optimizer steps (about 6.5 minutes on two idle AVX-512 cores, 10 on
+  # AVX2 ones, docs/vision.md), annealed by cosine over the steps, so the same config trains
+  # the same network on any machine; time_limit_s (CPU seconds per thread) is a safety cap
+  # only. The learning rate stays the model group's (the article's: UNET 1e-3, TransUNET 1e-4;
+  # 3e-3 gave the same dice). A UNET trains on crops, 80 % of them centred on material, 6 per
+  # image and epoch: the discharge covers ~1 % of a frame, and whole frames spent the budget on
+  # casing; twice the steps on crops of half the pixels beat 2400 steps on 192 x 320. The loss
+  # is BCE + a soft-dice term (dice_weight 1): with BCE alone the network on the contrast
+  # channels spent three of its eight epochs predicting no material at all. TransUNET trains on
+  # whole frames (its input size is fixed).
   crop_size: [128, 224]
   train: {epochs: 30, steps: 4800, num_threads: 2, batch_size: 8, lr_schedule: cosine_steps,
           median_ksize: 0, time_limit_s: 1800.0, time_clock: cpu, patience: 10,
-          crops_per_image: 6, crop_foreground: 0.8}
+          crops_per_image: 6, crop_foreground: 0.8, dice_weight: 1.0}
 reward:
   # Eq. (1) on the masks reduced to 160 x 304: the outlier removal's cost grows with the
   # pixels (docs/reward.md)

@@ -88,7 +88,7 @@ def test_transunet_group_uses_the_articles_learning_rate(tmp_path):
 def test_laptop_unet_trains_on_crops_and_full_scale_on_whole_frames(tmp_path):
     plan = plan_of(["+experiment=wood"], tmp_path)
     assert plan.train.crop_size == (128, 224) and plan.train.crops_per_image == 6
-    laptop = {"widths": [8, 8, 16, 32], "patch_size": 2, "light_channels": ["brightness"]}
+    laptop = {"widths": [8, 8, 16, 32], "patch_size": 2, "light_channels": ["brightness", "contrast"]}
     assert plan.train.model_kwargs == laptop   # thin deep levels
     alone = plan_of(["+experiment=wood", "vision.model_width=null"], tmp_path)
     assert alone.train.model_kwargs == laptop  # not tied to model_width
@@ -104,7 +104,7 @@ def test_unet_patch_stem_is_a_scale_knob_and_the_image_must_fit_its_stride(tmp_p
     assert (plan.vision.data.width, plan.vision.data.height, plan.reward.mask_pool) == (320, 608, 2)
     low = plan_of(hi + ["vision.unet_patch_size=1", "vision.data.width=160", "vision.data.height=304",
                         "vision.crop_size=[96,160]", "reward.mask_pool=1"], tmp_path)
-    assert low.train.model_kwargs == {"widths": [8, 8, 16, 32], "light_channels": ["brightness"]}
+    assert low.train.model_kwargs == {"widths": [8, 8, 16, 32], "light_channels": ["brightness", "contrast"]}
     # 304 px = 9.5 x the stride 2 * 2**4 = 32: refused before any stage, naming the key
     with pytest.raises(ConfigError, match=r"vision.data.height' = 304.*stride 32"):
         plan_of(["+experiment=wood", "vision.data.height=304"], tmp_path)

@@ -140,6 +140,30 @@ def test_light_channels_divide_the_frame_by_its_local_light():
     assert LightChannels([])(rgb) is rgb
 
 
+def test_contrast_channels_are_the_local_contrast_of_the_logarithm_and_ignore_gain_and_gamma():
+    from afrlift.vision.models.light_channels import CONTRAST_SPREAD_FLOOR, FLOOR, LightChannels, log_contrast
+    # a one-pixel checkerboard of a and b: every local mean of the logarithm is the midpoint, its
+    # spread the half difference d, so each pixel is +-d / (d + floor) / 3 (hand computed)
+    def board(a, b):
+        yy, xx = torch.meshgrid(torch.arange(48), torch.arange(80), indexing="ij")
+        return torch.where(((yy + xx) % 2 == 0), a, b).float().expand(1, 3, 48, 80).clone()
+    a, b = 0.6, 0.3
+    d = 0.5 * (torch.log(torch.tensor(a + FLOOR)) - torch.log(torch.tensor(b + FLOOR)))
+    want = d / (d + CONTRAST_SPREAD_FLOOR) / 3.0
+    y = log_contrast(board(a, b))
+    torch.testing.assert_close(y[0, :, 0, 0], want.expand(3))
+    torch.testing.assert_close(y[0, :, 0, 1], -want.expand(3))
+    # a camera's gain x 0.7 and gamma 1 / 0.75 (the logarithm's shift and scale): the same up to
+    # what the floor adds to the darkened values
+    for gain, gamma in ((0.7, 1.0), (1.0, 0.75), (0.7, 0.75)):
+        a2, b2 = gain * a ** (1 / gamma), gain * b ** (1 / gamma)
+        d2 = 0.5 * (torch.log(torch.tensor(a2 + FLOOR)) - torch.log(torch.tensor(b2 + FLOOR)))
+        y2 = log_contrast(board(a2, b2))
+        torch.testing.assert_close(y2[0, 0, 0, 0], d2 / (d2 + CONTRAST_SPREAD_FLOOR) / 3.0)
+        assert abs(float(y2[0, 0, 0, 0] - want)) < 0.04
+    assert LightChannels(["brightness", "contrast"])(board(a, b)).shape == (1, 9, 48, 80)
+
+
 def test_unet_with_light_channels_rebuilds_from_its_config_and_folds():
     from afrlift.vision.models.fuse import fold_batchnorm
     torch.manual_seed(0)
@@ -157,7 +181,7 @@ def test_unet_with_light_channels_rebuilds_from_its_config_and_folds():
         copy = UNet(**m.config).eval()
         copy.load_state_dict(m.state_dict())
         assert torch.equal(copy(x), m(x))
-    with pytest.raises(ValueError, match=r"light_channels must be one of \('brightness', 'colour'\), got 'gain'"):
+    with pytest.raises(ValueError, match=r"light_channels must be one of \('brightness', 'colour', 'contrast'\), got 'gain'"):
         UNet(light_channels=["gain"])
     with pytest.raises(ValueError, match=r"'in_channels' = 4 is not allowed; allowed: 3 \(RGB\) with light_channels"):
         UNet(in_channels=4, light_channels=["brightness"])

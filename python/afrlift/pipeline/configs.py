@@ -81,9 +81,10 @@ class ModelSize:
     at the same cost; the image and the crops must then be multiples of 2 * 2**depth)."""
     unet_light_channels: tuple[str, ...] = ()
     """UNET light channels set by the scale: copies of the frame divided by its local light
-    beside it (``"brightness"``, ``"colour"``; models/light_channels.py), so a dimmer, tinted
-    or unevenly lit camera looks like the training frames (docs/vision.md). Empty: the frame
-    alone, the article's input."""
+    (``"brightness"``, ``"colour"``) or its local log contrast (``"contrast"``) beside it
+    (models/light_channels.py), so a dimmer, tinted or unevenly lit camera, or another tone
+    curve, looks like the training frames (docs/vision.md). Empty: the frame alone, the
+    article's input."""
     crop_size: tuple[int, int] | None = None
     """Training crops [height, width] set by the scale, for the models that can train on crops
     (UNET: ``train.crop_size``); TransUNET's positional encoding fixes its input size, so it

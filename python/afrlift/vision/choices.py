@@ -7,7 +7,7 @@ torch), so a configuration is checked without importing torch; a test holds them
 MODEL_NAMES = ("unet", "transunet")
 """Keys of :data:`afrlift.vision.models.MODELS`."""
 
-LIGHT_KINDS = ("brightness", "colour")
+LIGHT_KINDS = ("brightness", "colour", "contrast")
 """Kinds of the UNET's light channels (models/light_channels.py)."""
 
 MEDIAN_KSIZES = (0, 1, 3, 5, 7)

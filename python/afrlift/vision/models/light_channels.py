@@ -9,7 +9,10 @@ absolute brightness that tells a chip from a pale casing) is still there.
 
 Kinds: ``"brightness"`` divides all three channels by the local luminance (hue kept);
 ``"colour"`` divides each channel by its own local mean (a local grey world: a colour cast
-removed with the hue it shifts). Parameter-free; part of the network, so training, inference
+removed with the hue it shifts); ``"contrast"`` is a local contrast normalisation of each
+channel's logarithm (its local mean taken away, divided by its local spread), which a tone
+curve (gamma) leaves unchanged as well as gain, gradient, vignetting and colour cast: in the
+logarithm a gain is a shift and a gamma a scale. Parameter-free; part of the network, so training, inference
 and a checkpoint agree by construction.
 """
 from __future__ import annotations
@@ -46,6 +49,20 @@ def divided_by_light(x: torch.Tensor, kind: str, cell: int = 8, reach: int = 5) 
     return (x * (0.5 / (light + FLOOR))).clamp(0.0, 2.0)
 
 
+CONTRAST_SPREAD_FLOOR = 0.1
+"""Added to the local spread of the logarithm (a spread of 0.1 is a 10 % variation): a flat
+casing keeps its sensor noise small instead of being stretched to full contrast."""
+
+
+def log_contrast(x: torch.Tensor, cell: int = 8, reach: int = 5) -> torch.Tensor:
+    """Per channel, (log x - its local mean) / (local spread + floor), clipped to [-3, 3] and
+    divided by 3: gain, gamma, gradient, vignetting and colour cast do not change it."""
+    lg = torch.log(x + FLOOR)
+    mean = local_mean(lg, cell, reach)
+    spread = (local_mean(lg * lg, cell, reach) - mean * mean).clamp_min(0.0).sqrt()
+    return ((lg - mean) / (spread + CONTRAST_SPREAD_FLOOR)).clamp(-3.0, 3.0) * (1.0 / 3.0)
+
+
 class LightChannels(nn.Module):
     """(N, 3, H, W) -> (N, 3 * (1 + len(kinds)), H, W): the frame, then one divided copy per
     kind in ``kinds`` (an empty tuple: the frame alone)."""
@@ -66,4 +83,6 @@ class LightChannels(nn.Module):
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         if not self.kinds:
             return x
-        return torch.cat([x] + [divided_by_light(x, k, self.cell, self.reach) for k in self.kinds], dim=1)
+        return torch.cat([x] + [log_contrast(x, self.cell, self.reach) if k == "contrast"
+                                else divided_by_light(x, k, self.cell, self.reach)
+                                for k in self.kinds], dim=1)

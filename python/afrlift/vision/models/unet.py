@@ -20,9 +20,10 @@ one, while the stem and the output still see and draw every pixel: the outlines 
 particles, where the dice is decided, keep the camera's full resolution (docs/vision.md).
 
 ``light_channels`` (optional, default none = the article's network) gives the net, beside the
-frame, copies of it divided by its local light (models/light_channels.py: ``"brightness"``,
-``"colour"``), so that a dimmer, tinted or unevenly lit camera looks to it like the training
-frames did (docs/vision.md).
+frame, copies of it divided by its local light or its local log contrast
+(models/light_channels.py: ``"brightness"``, ``"colour"``, ``"contrast"``), so that a dimmer,
+tinted or unevenly lit camera, or another tone curve, looks to it like the training frames did
+(docs/vision.md).
 
 Input (N, in_channels, H, W) with H and W divisible by patch_size * 2**depth; output logits
 (N, out_channels, H, W).
