@@ -1,4 +1,4 @@
-"""Light channels: the frame divided by its own local light, beside the frame itself.
+"""Light channels: copies of the frame freed of its own local light, beside the frame itself.
 
 A camera's gain, a gradient of light across the window and vignetting multiply the frame by a
 slowly varying factor; a colour cast multiplies each channel by its own. The network sees the
@@ -12,8 +12,8 @@ Kinds: ``"brightness"`` divides all three channels by the local luminance (hue k
 removed with the hue it shifts); ``"contrast"`` is a local contrast normalisation of each
 channel's logarithm (its local mean taken away, divided by its local spread), which a tone
 curve (gamma) leaves unchanged as well as gain, gradient, vignetting and colour cast: in the
-logarithm a gain is a shift and a gamma a scale. Parameter-free; part of the network, so training, inference
-and a checkpoint agree by construction.
+logarithm a gain is a shift and a gamma a scale. Parameter-free; part of the network, so
+training, inference and a checkpoint agree by construction.
 """
 from __future__ import annotations
 
@@ -63,9 +63,16 @@ def log_contrast(x: torch.Tensor, cell: int = 8, reach: int = 5) -> torch.Tensor
     return ((lg - mean) / (spread + CONTRAST_SPREAD_FLOOR)).clamp(-3.0, 3.0) * (1.0 / 3.0)
 
 
+def light_copy(x: torch.Tensor, kind: str, cell: int = 8, reach: int = 5) -> torch.Tensor:
+    """The copy of ``x`` (N, 3, H, W) that light channel ``kind`` gives (see the module)."""
+    if kind == "contrast":
+        return log_contrast(x, cell, reach)
+    return divided_by_light(x, kind, cell, reach)
+
+
 class LightChannels(nn.Module):
-    """(N, 3, H, W) -> (N, 3 * (1 + len(kinds)), H, W): the frame, then one divided copy per
-    kind in ``kinds`` (an empty tuple: the frame alone)."""
+    """(N, 3, H, W) -> (N, 3 * (1 + len(kinds)), H, W): the frame, then one copy per kind in
+    ``kinds`` (:func:`light_copy`; an empty tuple: the frame alone)."""
 
     def __init__(self, kinds=(), cell: int = 8, reach: int = 5) -> None:
         super().__init__()
@@ -83,6 +90,4 @@ class LightChannels(nn.Module):
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         if not self.kinds:
             return x
-        return torch.cat([x] + [log_contrast(x, self.cell, self.reach) if k == "contrast"
-                                else divided_by_light(x, k, self.cell, self.reach)
-                                for k in self.kinds], dim=1)
+        return torch.cat([x] + [light_copy(x, k, self.cell, self.reach) for k in self.kinds], dim=1)
