@@ -88,8 +88,13 @@ def _finished_training(final: pathlib.Path, best: pathlib.Path) -> dict | None:
 
 
 def keyed_train_config(config: TrainConfig) -> dict:
-    """The training config as the segmenter's cache key sees it (less RESUMABLE_TRAIN_KEYS)."""
-    return {k: v for k, v in config.to_dict().items() if k not in RESUMABLE_TRAIN_KEYS}
+    """The training config as the segmenter's cache key sees it (less RESUMABLE_TRAIN_KEYS;
+    ``data_parallel`` only where it is not 1, so that the networks trained before it existed
+    keep their keys)."""
+    d = {k: v for k, v in config.to_dict().items() if k not in RESUMABLE_TRAIN_KEYS}
+    if d.get("data_parallel") == 1:
+        del d["data_parallel"]
+    return d
 
 
 def run(inputs: SegmenterInputs, config: TrainConfig, cache: Cache) -> SegmenterResult:

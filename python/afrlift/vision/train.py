@@ -30,6 +30,7 @@ from afrlift.scalar_log import ScalarLog
 from afrlift.validation import require
 from afrlift.vision.amp import autocast, choose_amp
 from afrlift.vision.checkpoint import load_checkpoint, save_checkpoint
+from afrlift.vision.data_parallel import DataParallel
 from afrlift.vision.metrics import ScoreAccumulator, SegmentationScores
 from afrlift.vision.models import build_model, count_parameters
 from afrlift.vision.plots import plot_curves
@@ -135,7 +136,10 @@ def _new_state(config: TrainConfig, sets: _Sets, device: torch.device) -> TrainS
     model = build_model(config.model, **kwargs).to(device, memory_format=torch.channels_last)
     opt = torch.optim.Adam(model.parameters(), lr=config.lr, weight_decay=config.weight_decay)
     scaler = torch.amp.GradScaler("cuda", enabled=device.type == "cuda" and config.amp in ("auto", "on"))
-    return TrainState(model=model, opt=opt, sched=make_scheduler(opt, config), scaler=scaler)
+    parallel = (DataParallel(model, config.data_parallel, concurrent=device.type == "cpu")
+                if config.data_parallel > 1 else None)
+    return TrainState(model=model, opt=opt, sched=make_scheduler(opt, config), scaler=scaler,
+                      parallel=parallel)
 
 
 def _resume(state: TrainState, config: TrainConfig, out: pathlib.Path, device: torch.device) -> None:
@@ -314,7 +318,8 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
     slots of a batch queue."""
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    torch.set_num_threads(config.num_threads)
+    # with data_parallel shares each share's thread gets its part of the cores
+    torch.set_num_threads(config.num_threads // config.data_parallel)
     device = _device(config)
     sets = _sets(train_set, test_set, extra_sets)
     state = _new_state(config, sets, device)
@@ -329,9 +334,13 @@ def train(config: TrainConfig, train_set, test_set, out_dir, *, extra_sets: dict
                                                        "amp": state.amp_info.get("dtype")}))
     stopped = _already_stopped(state, config)
     if stopped is None:
-        with ScalarLog(out / "tensorboard" if config.tensorboard else None) as scalars:
-            stopped = _epochs(state, sets, config, out, device=device, amp_dtype=amp_dtype, scalars=scalars,
-                              max_epochs_this_call=max_epochs_this_call)
+        try:
+            with ScalarLog(out / "tensorboard" if config.tensorboard else None) as scalars:
+                stopped = _epochs(state, sets, config, out, device=device, amp_dtype=amp_dtype,
+                                  scalars=scalars, max_epochs_this_call=max_epochs_this_call)
+        finally:
+            if state.parallel is not None:
+                state.parallel.close()
     plots = plot_curves(state.history, out, config.model.upper()) if state.history else ("", "")
     return TrainResult(best_dice=state.best_dice, best_epoch=state.best_epoch, epochs_run=len(state.history),
                        stopped_because=stopped, history=state.history, best_checkpoint=out / "best.pt",

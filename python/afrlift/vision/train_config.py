@@ -62,6 +62,10 @@ class TrainConfig:
         recorded in the checkpoints); "on" forces bf16; "off" is float32 everywhere.
     device: "auto" (CUDA if available), "cpu" or "cuda".
     num_threads: torch CPU threads (the laptop target is 2 cores).
+    data_parallel: shares of each batch computed at once, each on its own thread with
+        ``num_threads // data_parallel`` torch threads, their gradients averaged in share order
+        (bit-reproducible; :mod:`afrlift.vision.data_parallel`). On two cores a small network
+        trains a batch of 16 in two shares in the time one thread or two take for 8.
     seed: seeds initialisation, shuffling, flips and dropout (epoch by epoch, so a resumed run
         continues exactly as an uninterrupted one).
     time_limit_s: stop before an epoch that would end after this many seconds of training
@@ -103,6 +107,7 @@ class TrainConfig:
     amp: str = "auto"
     device: str = "auto"
     num_threads: int = 2
+    data_parallel: int = 1
     seed: int = 0
     time_limit_s: float = 1800.0
     time_clock: str = "cpu"
@@ -148,6 +153,11 @@ class TrainConfig:
         require_choice("TrainConfig", "amp", self.amp, AMP_MODES)
         require_choice("TrainConfig", "device", self.device, DEVICES)
         require_number("TrainConfig", "num_threads", self.num_threads, 1, 1024, integer=True)
+        require_number("TrainConfig", "data_parallel", self.data_parallel, 1, 64, integer=True)
+        require(self.batch_size % self.data_parallel == 0, "TrainConfig", "batch_size", self.batch_size,
+                f"a multiple of data_parallel ({self.data_parallel}): each share gets as many images")
+        require(self.num_threads % self.data_parallel == 0, "TrainConfig", "num_threads", self.num_threads,
+                f"a multiple of data_parallel ({self.data_parallel}): each share gets as many threads")
         require_number("TrainConfig", "seed", self.seed, 0, 2 ** 31 - 1, integer=True)
         require_number("TrainConfig", "time_limit_s", self.time_limit_s, 0.0, None)
         require_choice("TrainConfig", "time_clock", self.time_clock, TIME_CLOCKS)

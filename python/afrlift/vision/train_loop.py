@@ -14,6 +14,7 @@ import torch
 from torch import nn
 
 from afrlift.vision.amp import autocast
+from afrlift.vision.data_parallel import DataParallel
 from afrlift.vision.preprocess import to_network_layout, to_target
 from afrlift.vision.schedule import set_cosine_lr
 from afrlift.vision.train_config import TrainConfig
@@ -38,6 +39,8 @@ class TrainState:
     cpu_seconds: float = 0.0
     steps_done: int = 0
     amp_info: dict = field(default_factory=dict)
+    parallel: DataParallel | None = None
+    """The batch's shares on replicas of ``model`` (``data_parallel`` > 1), else None."""
     # the previous epoch's seconds (on the configured clock): the time limit looks ahead with them
     last_epoch_s: float = 0.0
     last_eval_s: float = 0.0
@@ -63,13 +66,15 @@ def soft_dice_loss(logits: torch.Tensor, target: torch.Tensor, eps: float = 1.0)
 
 
 def random_crops(x: torch.Tensor, y: torch.Tensor, size: tuple[int, int], foreground: float,
-                 gen: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
-    """One (h, w) crop of each image of a batch (N, C, H, W) and of its mask: with probability
-    ``foreground`` centred on one of the mask's material pixels (where it has any), else
-    anywhere; crops are clamped inside the frame (a frame smaller than the crop is used whole)."""
+                 gen: torch.Generator, index: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+    """One (h, w) crop of each image of a batch (N, C, H, W) and of its mask (with ``index``:
+    of the images ``x[index]``, cropped in place, so that only the crops are copied): with
+    probability ``foreground`` centred on one of the mask's material pixels (where it has any),
+    else anywhere; crops are clamped inside the frame (a frame smaller than the crop is used whole)."""
     h, w = min(size[0], x.shape[-2]), min(size[1], x.shape[-1])
+    rows = range(len(x)) if index is None else [int(i) for i in index]
     xs, ys = [], []
-    for b in range(len(x)):
+    for b in rows:
         pick = torch.rand(2, generator=gen)
         top = int(pick[0] * (x.shape[-2] - h + 1))
         left = int(pick[1] * (x.shape[-1] - w + 1))
@@ -91,11 +96,14 @@ def seconds_since(config: TrainConfig, t_wall: float, t_cpu: float) -> float:
     return time.perf_counter() - t_wall
 
 
-def _augmented_batch(x: torch.Tensor, y: torch.Tensor, config: TrainConfig,
+def _augmented_batch(x: torch.Tensor, y: torch.Tensor, idx: torch.Tensor, config: TrainConfig,
                      gen: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
-    """The batch as the network trains on it: random crops, then random flips."""
+    """The batch of images ``idx`` of (x, y) as the network trains on it: random crops, then
+    random flips."""
     if config.crop_size is not None:
-        x, y = random_crops(x, y, config.crop_size, config.crop_foreground, gen)
+        x, y = random_crops(x, y, config.crop_size, config.crop_foreground, gen, index=idx)
+    else:
+        x, y = x[idx], y[idx]
     if config.augment_flips:
         flips = torch.rand(2, generator=gen)
         if flips[0] < 0.5:
@@ -105,18 +113,35 @@ def _augmented_batch(x: torch.Tensor, y: torch.Tensor, config: TrainConfig,
     return x, y
 
 
-def _optimizer_step(state: TrainState, x: torch.Tensor, y: torch.Tensor, config: TrainConfig,
-                    device: torch.device, amp_dtype: torch.dtype | None) -> torch.Tensor:
-    """Forward, loss (BCE, + soft dice if weighted), backward, clipping and the step; the loss."""
-    x, y = to_network_layout(x, device), to_target(y, device)
-    state.opt.zero_grad(set_to_none=True)
+def _loss(model: nn.Module, x: torch.Tensor, y: torch.Tensor, config: TrainConfig,
+          device: torch.device, amp_dtype: torch.dtype | None) -> torch.Tensor:
+    """BCE (+ soft dice if weighted) of ``model`` on one batch (autocast is per thread: here)."""
     with autocast(device, amp_dtype):
-        logits = state.model(x)
+        logits = model(x)
     logits = logits.float()
     loss = nn.functional.binary_cross_entropy_with_logits(logits, y)
     if config.dice_weight:
         loss = loss + config.dice_weight * soft_dice_loss(logits, y)
-    state.scaler.scale(loss).backward()
+    return loss
+
+
+def _optimizer_step(state: TrainState, x: torch.Tensor, y: torch.Tensor, config: TrainConfig,
+                    device: torch.device, amp_dtype: torch.dtype | None) -> torch.Tensor:
+    """Forward, loss (BCE, + soft dice if weighted), backward, clipping and the step; the loss
+    (with ``data_parallel`` shares: the mean of the shares' losses and of their gradients)."""
+    x, y = to_network_layout(x, device), to_target(y, device)
+    state.opt.zero_grad(set_to_none=True)
+    if state.parallel is None:
+        loss = _loss(state.model, x, y, config, device, amp_dtype)
+        state.scaler.scale(loss).backward()
+    else:
+        xs, ys = x.chunk(state.parallel.shares), y.chunk(state.parallel.shares)
+        grads, loss = state.parallel.gradients(
+            lambda net, k: state.scaler.scale(_loss(net, xs[k], ys[k], config, device, amp_dtype)))
+        for p, g in grads:
+            p.grad = g
+        if state.scaler.is_enabled():
+            loss = loss / state.scaler.get_scale()
     if config.grad_clip > 0:
         state.scaler.unscale_(state.opt)
         nn.utils.clip_grad_norm_(state.model.parameters(), config.grad_clip)
@@ -143,6 +168,9 @@ def train_epoch(state: TrainState, x_train: torch.Tensor, y_train: torch.Tensor,
     ``config.steps`` optimizer steps in all."""
     perm, gen = _batch_order(len(x_train), config, epoch)
     state.model.train()
+    if state.parallel is not None:
+        state.parallel.sync()
+        state.parallel.train()
     time_sched = config.lr_schedule == "cosine_time"
     total, seen, prev_now = 0.0, 0, 0.0
     batches = range(0, len(perm), config.batch_size)
@@ -164,7 +192,7 @@ def train_epoch(state: TrainState, x_train: torch.Tensor, y_train: torch.Tensor,
             prev_now = now
             set_cosine_lr(state.opt, config, min(1.0, (spent + now) / config.time_limit_s))
         idx = perm[i:i + config.batch_size]
-        x, y = _augmented_batch(x_train[idx], y_train[idx], config, gen)
+        x, y = _augmented_batch(x_train, y_train, idx, config, gen)
         loss = _optimizer_step(state, x, y, config, device, amp_dtype)
         total += float(loss.detach()) * len(idx)
         seen += len(idx)
