@@ -4,7 +4,7 @@
 # per record, the experiment's training contexts, each filled over the 0.05 m/s grid (31 records),
 # 320 x 608 images (square pixels over the 0.51 x 0.97 m window, 627 px/m: the 5 mm particles
 # are 3.1 px in radius), a thin UNET behind a stride-2 patch stem trained for 4800 optimizer
-# steps on crops (about 6.5 minutes of two cores, docs/vision.md), the reward on the masks
+# steps on crops (about 9.5 minutes of two AVX2 cores, docs/vision.md), the reward on the masks
 # reduced to 160 x 304, 2 A3C workers x 1000 episodes.
 scene:
   slice: true
@@ -28,20 +28,22 @@ vision:
   # training frames (docs/vision.md)
   unet_light_channels: [brightness, contrast]
   # median_ksize 0: a 3 px median erases the smallest particles it should keep (docs/vision.md).
-  # The budget is 4800 optimizer steps (about 6.5 minutes on two idle AVX-512 cores, 10 on
-  # AVX2 ones, docs/vision.md), annealed by cosine over the steps, so the same config trains
+  # The budget is 4800 optimizer steps (about 9.5 minutes on two idle AVX2
+  # cores, docs/vision.md), annealed by cosine over the steps, so the same config trains
   # the same network on any machine; time_limit_s (CPU seconds per thread) is a safety cap
   # only. The learning rate stays the model group's (the article's: UNET 1e-3, TransUNET 1e-4;
-  # 3e-3 gave the same dice). A UNET trains on crops, 80 % of them centred on material, 6 per
-  # image and epoch: the discharge covers ~1 % of a frame, and whole frames spent the budget on
+  # 3e-3 gave the same dice). A UNET trains on crops, 80 % of them centred on material, 12 per
+  # image and epoch (8 epochs): the discharge covers ~1 % of a frame, and whole frames spent the budget on
   # casing; twice the steps on crops of half the pixels beat 2400 steps on 192 x 320. The loss
   # is BCE + a soft-dice term (dice_weight 1): with BCE alone the network on the contrast
   # channels spent three of its eight epochs predicting no material at all. TransUNET trains on
-  # whole frames (its input size is fixed).
+  # whole frames (its input size is fixed). Each step's 16 crops train as two shares of 8, one
+  # per core (data_parallel 2): on two cores this small network's step takes as long on two
+  # torch threads as on one, so the two shares cost about what 8 crops did (docs/vision.md).
   crop_size: [128, 224]
-  train: {epochs: 30, steps: 4800, num_threads: 2, batch_size: 8, lr_schedule: cosine_steps,
-          median_ksize: 0, time_limit_s: 1800.0, time_clock: cpu, patience: 10,
-          crops_per_image: 6, crop_foreground: 0.8, dice_weight: 1.0}
+  train: {epochs: 30, steps: 4800, num_threads: 2, data_parallel: 2, batch_size: 16,
+          lr_schedule: cosine_steps, median_ksize: 0, time_limit_s: 1800.0, time_clock: cpu,
+          patience: 10, crops_per_image: 12, crop_foreground: 0.8, dice_weight: 1.0}
 reward:
   # Eq. (1) on the masks reduced to 160 x 304: the outlier removal's cost grows with the
   # pixels (docs/reward.md)

@@ -24,6 +24,7 @@ train:
   amp: auto
   device: auto
   num_threads: 2
+  data_parallel: 1     # shares of each batch trained at once, one thread each (the laptop scale: 2)
   time_limit_s: 0.0
 mask_source: segmenter
 samples: 3
