@@ -38,8 +38,9 @@ vision:
   # is BCE + a soft-dice term (dice_weight 1): with BCE alone the network on the contrast
   # channels spent three of its eight epochs predicting no material at all. TransUNET trains on
   # whole frames (its input size is fixed). Each step's 16 crops train as two shares of 8, one
-  # per core (data_parallel 2): on two cores this small network's step takes as long on two
-  # torch threads as on one, so the two shares cost about what 8 crops did (docs/vision.md).
+  # per core (data_parallel 2): two torch threads make this small network's step on 8 crops
+  # only 1.15x faster than one, two shares at once train 1.56x the crops per second
+  # (tools/bench_vision_training.py, docs/vision.md).
   crop_size: [128, 224]
   train: {epochs: 30, steps: 4800, num_threads: 2, data_parallel: 2, batch_size: 16,
           lr_schedule: cosine_steps, median_ksize: 0, time_limit_s: 1800.0, time_clock: cpu,

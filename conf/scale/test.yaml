@@ -22,7 +22,7 @@ vision:
   model_width: 4
   unet_patch_size: 1
   samples: 2
-  train: {epochs: 1, amp: "off", num_threads: 1}
+  train: {epochs: 1, amp: "off", num_threads: 1, data_parallel: 1}
 reward:
   mask_pool: 1
   speed_min: 1.0

@@ -87,7 +87,11 @@ def test_transunet_group_uses_the_articles_learning_rate(tmp_path):
 
 def test_laptop_unet_trains_on_crops_and_full_scale_on_whole_frames(tmp_path):
     plan = plan_of(["+experiment=wood"], tmp_path)
-    assert plan.train.crop_size == (128, 224) and plan.train.crops_per_image == 6
+    assert plan.train.crop_size == (128, 224) and plan.train.crops_per_image == 12
+    # 16 crops a step in two shares of 8, one per core
+    assert (plan.train.batch_size, plan.train.data_parallel, plan.train.num_threads) == (16, 2, 2)
+    with pytest.raises(ConfigError, match=r"vision.train.num_threads' = 1 .*multiple of data_parallel \(2\)"):
+        plan_of(["+experiment=wood", "vision.train.num_threads=1"], tmp_path)
     laptop = {"widths": [8, 8, 16, 32], "patch_size": 2, "light_channels": ["brightness", "contrast"]}
     assert plan.train.model_kwargs == laptop   # thin deep levels
     alone = plan_of(["+experiment=wood", "vision.model_width=null"], tmp_path)

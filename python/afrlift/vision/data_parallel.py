@@ -1,10 +1,10 @@
 """Data parallelism over CPU cores inside one process: each share of a batch on its own thread.
 
 A small network's operators are too short for torch's intra-op threads to pay: on two cores the
-laptop UNET's step on 8 crops of 128 x 224 takes as long with two threads as with one. Run
+laptop UNET's step on 8 crops of 128 x 224 is only 1.15x faster on two threads than on one. Run
 instead as many forward and backward passes at once as there are cores, one share of the batch
-each on one thread (torch releases the GIL inside its operators), and the same wall time
-trains on twice the crops.
+each on one thread (torch releases the GIL inside its operators): two shares of 8 train 1.56x
+the crops per second (``tools/bench_vision_training.py``).
 
 Every share runs on a *replica* of the network whose parameters are the master's own tensors
 (an optimizer step updates all of them at once) and whose batch-norm buffers are its own: batch

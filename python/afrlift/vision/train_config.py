@@ -64,8 +64,8 @@ class TrainConfig:
     num_threads: torch CPU threads (the laptop target is 2 cores).
     data_parallel: shares of each batch computed at once, each on its own thread with
         ``num_threads // data_parallel`` torch threads, their gradients averaged in share order
-        (bit-reproducible; :mod:`afrlift.vision.data_parallel`). On two cores a small network
-        trains a batch of 16 in two shares in the time one thread or two take for 8.
+        (bit-reproducible; :mod:`afrlift.vision.data_parallel`). On two cores the laptop UNET
+        trains 1.56x the crops per second in two shares of 8 as in one batch of 8 on two threads.
     seed: seeds initialisation, shuffling, flips and dropout (epoch by epoch, so a resumed run
         continues exactly as an uninterrupted one).
     time_limit_s: stop before an epoch that would end after this many seconds of training
