@@ -29,6 +29,10 @@ log = logging.getLogger("afrlift.pipeline")
 RESUMABLE_TRAIN_KEYS = ("time_limit_s", "progress", "patience", "num_threads", "tensorboard")
 """TrainConfig fields that are not part of the segmenter's key."""
 
+KEYED_UNLESS_DEFAULT = {"data_parallel": 1}
+"""TrainConfig fields added after networks were cached under keys without them: part of the
+key only where they differ from this value, so that those networks keep their keys."""
+
 
 @dataclass(frozen=True)
 class SegmenterInputs:
@@ -88,13 +92,10 @@ def _finished_training(final: pathlib.Path, best: pathlib.Path) -> dict | None:
 
 
 def keyed_train_config(config: TrainConfig) -> dict:
-    """The training config as the segmenter's cache key sees it (less RESUMABLE_TRAIN_KEYS;
-    ``data_parallel`` only where it is not 1, so that the networks trained before it existed
-    keep their keys)."""
-    d = {k: v for k, v in config.to_dict().items() if k not in RESUMABLE_TRAIN_KEYS}
-    if d.get("data_parallel") == 1:
-        del d["data_parallel"]
-    return d
+    """The training config as the segmenter's cache key sees it: less RESUMABLE_TRAIN_KEYS, and
+    less the KEYED_UNLESS_DEFAULT fields that are at their default."""
+    return {k: v for k, v in config.to_dict().items()
+            if k not in RESUMABLE_TRAIN_KEYS and KEYED_UNLESS_DEFAULT.get(k, object()) != v}
 
 
 def run(inputs: SegmenterInputs, config: TrainConfig, cache: Cache) -> SegmenterResult:

@@ -26,13 +26,14 @@ from torch import nn
 
 
 def replica(model: nn.Module) -> nn.Module:
-    """A copy of ``model`` that shares its parameters (the same tensors) but owns its buffers."""
+    """A copy of ``model`` in training mode (it only ever trains a share) that shares its
+    parameters (the same tensors) but owns its buffers."""
     twin = copy.deepcopy(model)
     for mine, theirs in zip(twin.modules(), model.modules()):
         for name, p in theirs._parameters.items():
             if p is not None:
                 mine._parameters[name] = p
-    return twin
+    return twin.train()
 
 
 def has_dropout(model: nn.Module) -> bool:
@@ -56,10 +57,6 @@ class DataParallel:
         if self.replicas and any(a is not b for a, b in zip(self.model.parameters(), self.replicas[0].parameters())):
             self.replicas = [replica(self.model) for _ in range(self.shares - 1)]
 
-    def train(self) -> None:
-        for m in [self.model, *self.replicas]:
-            m.train()
-
     def gradients(self, loss_of: Callable[[nn.Module, int], torch.Tensor]) -> tuple[list, torch.Tensor]:
         """``loss_of(network, share)`` on every share (share k on network k); returns the
         parameters' gradients averaged over the shares, in share order, and the mean loss."""
@@ -76,12 +73,11 @@ class DataParallel:
             futures = [self._pool.submit(one, k) for k in range(1, self.shares)]
             results = [one(0)] + [f.result() for f in futures]
         grads = []
-        for i, p in enumerate(params):
-            g = [r[0][i] for r in results]
-            total = None
-            for gk in g:
-                if gk is not None:
-                    total = gk.clone() if total is None else total.add_(gk)
+        for i in range(len(params)):
+            per_share = [r[0][i] for r in results if r[0][i] is not None]
+            total = per_share[0].clone() if per_share else None
+            for g in per_share[1:]:
+                total.add_(g)
             grads.append(None if total is None else total.div_(self.shares))
         loss = torch.stack([r[1] for r in results]).mean()
         return list(zip(params, grads)), loss

@@ -170,7 +170,6 @@ def train_epoch(state: TrainState, x_train: torch.Tensor, y_train: torch.Tensor,
     state.model.train()
     if state.parallel is not None:
         state.parallel.sync()
-        state.parallel.train()
     time_sched = config.lr_schedule == "cosine_time"
     total, seen, prev_now = 0.0, 0, 0.0
     batches = range(0, len(perm), config.batch_size)
