@@ -6,7 +6,7 @@ import cv2
 import numpy as np
 import pytest
 
-from afrlift.vision.backgrounds import casing_background
+from afrlift.vision.backgrounds import _flakes, _plate, casing_background
 from afrlift.vision.camera import WindowCamera
 from afrlift.vision.camera_effects import apply_camera, camera_pose, glare_band, lighting, sensor
 from afrlift.vision.compositor import Compositor
@@ -35,6 +35,29 @@ def test_training_and_shifted_ranges_are_disjoint_on_every_axis():
         assert a.jpeg_quality >= 70 > b.jpeg_quality and a.distractors <= 4 < b.distractors
     with pytest.raises(ValueError, match=r"StyleRanges.glare\[1\] must be a number in \[0.0, 0.9\]"):
         StyleRanges(**{**tr.__dict__, "glare": (0.0, 1.5)})
+
+
+def test_plate_relief_is_ribs_along_one_axis_or_tread_lozenges():
+    ribs = 0
+    for seed in range(20):
+        relief = _plate(np.random.default_rng(seed), 96, 128)
+        assert relief.shape == (96, 128) and 0.6 < relief.min() and relief.max() < 1.5
+        if np.allclose(relief, relief[:1]) or np.allclose(relief, relief[:, :1]):
+            ribs += 1                                     # a rib is constant along its length
+        else:                                             # tread: raised lozenges on a flat sheet
+            assert np.mean(np.isclose(relief, 1.0)) > 0.3
+    assert 4 <= ribs <= 16                                # both kinds are drawn
+
+
+def test_flakes_are_connected_cells_with_cracks_on_their_edges():
+    label, crack = _flakes(np.random.default_rng(3), 96, 128)
+    for k in np.unique(label):                            # Voronoi cells are convex: one piece each
+        assert cv2.connectedComponents((label == k).astype(np.uint8))[0] == 2
+    edge = np.zeros(label.shape, bool)
+    edge[:, 1:] |= label[:, 1:] != label[:, :-1]
+    edge[1:] |= label[1:] != label[:-1]
+    far = ~cv2.dilate(edge.astype(np.uint8), np.ones((13, 13), np.uint8)).astype(bool)   # 6 px away
+    assert crack[edge].mean() > 0.5 and crack[far].max() == 0.0
 
 
 @pytest.mark.parametrize("family", BACKGROUND_FAMILIES)
@@ -113,3 +136,15 @@ def test_randomised_rendering_keeps_a_particle_mask_of_its_true_area(window, sma
         _, mask = comp.render(frame, style, np.random.default_rng(k))
         areas.append(mask.sum() / style.scale ** 2)
     assert np.allclose(areas, np.pi * 8.0 ** 2, rtol=0.12)
+
+
+def test_the_render_key_holds_the_style_ranges(monkeypatch):
+    from afrlift.vision import frame_style
+    from afrlift.vision.record_frames import RenderSpec
+    spec = RenderSpec(width=32, height=64, sprites_per_material=2, sprite_seed=0, sprite_cache="x")
+    assert spec.key_dict()["ranges"] == StyleRanges.training().to_dict()
+    assert RenderSpec(**{**spec.__dict__, "style": "shifted"}).key_dict()["ranges"] == StyleRanges.shifted().to_dict()
+    before = spec.key_dict()
+    narrower = StyleRanges(**{**StyleRanges.training().__dict__, "noise_sigma": (0.0, 4.0)})
+    monkeypatch.setattr(frame_style.StyleRanges, "training", classmethod(lambda cls: narrower))
+    assert spec.key_dict() != before                      # other ranges render other frames

@@ -7,10 +7,14 @@ drips), ``concrete`` (grey to beige cement render with aggregate speckle and por
 builds up on a cement plant's casing), ``dusty`` (a surface of any colour under a layer of
 dust, thicker in streaks and at the bottom), ``noise`` (procedural multi-scale noise of one or
 two random hues at random contrast, from near-uniform colour to busy texture),
-``painted`` (coloured paint with wear down to the steel), ``rusty`` (brown-orange corrosion
-patches). The coloured training families (stained, dusty, noise) take 40 % of their colours
-from the hues of wood (hard negatives: casing that looks like the material). Training uses the first six (many families, any hue, many textures: domain
-randomisation); the shifted test set uses painted and rusty, textures it has never seen.
+``plate`` (sheet of any coating, corrugated in ribs or raised in the lozenges of tread plate:
+a regular relief of edges), ``flaking`` (a coating cracked into sharp-edged flakes of two to
+four colours, some flaked off to the steel), ``painted`` (coloured paint with wear down to the
+steel), ``rusty`` (brown-orange corrosion patches). The coloured training families (stained,
+dusty, noise, plate, flaking) take 40 % of their colours from the hues of wood (hard negatives:
+casing that looks like the material). Training uses the first eight (many families, any hue,
+many textures: domain randomisation); the shifted test set uses painted and rusty, textures it
+has never seen.
 Output: float32 RGB (H, W, 3) in 0..255.
 """
 from __future__ import annotations
@@ -78,6 +82,46 @@ def _octaves(rng: np.random.Generator, h: int, w: int) -> np.ndarray:
     return out / max(total, 1e-6)
 
 
+def _plate(rng: np.random.Generator, h: int, w: int) -> np.ndarray:
+    """Relief shading (about 1 +- 0.3) of corrugated ribs or of tread plate's raised lozenges."""
+    if rng.random() < 0.5:                                  # ribs, across or along the frame
+        period = rng.uniform(8, 40)
+        axis = np.arange(w if rng.random() < 0.5 else h, dtype=np.float32)
+        rib = rng.uniform(0.1, 0.3) * np.sin(2 * np.pi * axis / period + rng.uniform(0, 2 * np.pi))
+        return np.broadcast_to(rib[None, :] if rib.size == w else rib[:, None], (h, w)) + 1.0
+    relief = np.zeros((h, w), np.float32)
+    step = rng.uniform(12, 30)
+    length, width = step * rng.uniform(0.25, 0.35), max(1.0, step * rng.uniform(0.06, 0.1))
+    for row, y in enumerate(np.arange(rng.uniform(0, step), h + step, step / 2)):
+        for x in np.arange(rng.uniform(0, step) + (step / 2) * (row % 2), w + step, step):
+            angle = 45.0 if (row + int(x // step)) % 2 else -45.0
+            cv2.ellipse(relief, (int(x), int(y)), (int(length), int(width)), angle, 0, 360, 1.0, -1, cv2.LINE_AA)
+    lit = relief - np.roll(relief, 1, axis=0)             # raised: lit above, shadow below
+    return 1.0 + 0.08 * relief + rng.uniform(0.15, 0.3) * lit
+
+
+def _flakes(rng: np.random.Generator, h: int, w: int) -> tuple[np.ndarray, np.ndarray]:
+    """Voronoi flakes on a half-resolution grid: each pixel's flake index (H, W) and a crack
+    mask (H, W), 1 on the flakes' edges."""
+    hh, hw = (h + 1) // 2, (w + 1) // 2
+    n = int(rng.integers(15, 90))
+    pts = rng.uniform(0, 1, (n, 2)) * (hh, hw)
+    yy, xx = np.mgrid[0:hh, 0:hw].astype(np.float32)
+    best = np.full((hh, hw), np.inf, np.float32)
+    second = best.copy()
+    label = np.zeros((hh, hw), np.int32)
+    for k, (py, px) in enumerate(pts):
+        d = (yy - py) ** 2 + (xx - px) ** 2
+        closer = d < best
+        second = np.where(closer, best, np.minimum(second, d))
+        label = np.where(closer, k, label)
+        best = np.minimum(best, d)
+    crack = (np.sqrt(second) - np.sqrt(best) < rng.uniform(0.5, 1.2)).astype(np.float32)
+    size = (w, h)
+    return (cv2.resize(label, size, interpolation=cv2.INTER_NEAREST),
+            cv2.resize(crack, size, interpolation=cv2.INTER_LINEAR))
+
+
 def casing_background(family: str, seed: int, height: int, width: int) -> np.ndarray:
     """A background of ``family`` (see the module docstring), deterministic in ``seed``."""
     require_choice("", "family", family, BACKGROUND_FAMILIES)
@@ -135,6 +179,19 @@ def casing_background(family: str, seed: int, height: int, width: int) -> np.nda
         t = np.clip(0.5 + rng.uniform(0.2, 1.5) * _octaves(rng, h, w), 0, 1)[..., None]
         img = a * (1 - t) + b * t
         img = img * (1 + rng.uniform(0.0, 0.15) * _streaks(rng, h, w, rng.random() < 0.5))[..., None]
+    elif family == "plate":
+        base = (np.full(3, rng.uniform(80, 160), np.float32) if rng.random() < 0.5
+                else _hsv_colour(rng, (20, 160), (60, 170)))
+        img = base[None, None] * (_plate(rng, h, w) * (1 + 0.08 * big + 0.03 * mid))[..., None]
+    elif family == "flaking":
+        palette = np.stack([_hsv_colour(rng, (30, 200), (50, 190)) for _ in range(int(rng.integers(2, 5)))])
+        steel = np.full(3, rng.uniform(80, 140), np.float32)
+        label, crack = _flakes(rng, h, w)
+        n = int(label.max()) + 1
+        colours = palette[rng.integers(0, len(palette), n)] * rng.uniform(0.9, 1.1, (n, 1)).astype(np.float32)
+        bare = rng.random(n) < rng.uniform(0.0, 0.35)
+        colours[bare] = steel
+        img = colours[label] * (1 + 0.06 * big - rng.uniform(0.3, 0.6) * crack)[..., None]
     else:  # rusty
         level = rng.uniform(60, 120)
         steel = np.array([level, level, level * 1.03], np.float32)

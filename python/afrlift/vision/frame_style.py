@@ -25,11 +25,12 @@ import numpy as np
 
 from afrlift.validation import require, require_choice, require_pair
 
-BACKGROUND_FAMILIES = ("steel", "dark_steel", "stained", "concrete", "dusty", "noise", "painted", "rusty")
-"""Casing looks (:mod:`afrlift.vision.backgrounds`); training uses the first six, the shifted
+BACKGROUND_FAMILIES = ("steel", "dark_steel", "stained", "concrete", "dusty", "noise", "plate",
+                       "flaking", "painted", "rusty")
+"""Casing looks (:mod:`afrlift.vision.backgrounds`); training uses the first eight, the shifted
 set the last two."""
 
-STYLE_VERSION = 3
+STYLE_VERSION = 4
 """Changes whenever the same :class:`FrameStyle` or :class:`StyleRanges` renders other pixels
 (caches of rendered frames include it in their key)."""
 
@@ -120,7 +121,8 @@ class StyleRanges:
     @classmethod
     def training(cls) -> "StyleRanges":
         """Domain randomisation: the training distribution."""
-        return cls(backgrounds=("steel", "dark_steel", "stained", "concrete", "dusty", "noise"),
+        return cls(backgrounds=("steel", "dark_steel", "stained", "concrete", "dusty", "noise", "plate",
+                                "flaking"),
                    gain_change=(0.0, 0.30), tint_spread=(0.0, 0.10), warmth=(0.0, 0.15),
                    light_gradient=(0.0, 0.35), vignette=(0.0, 0.35), glare=(0.0, 0.35),
                    exposure_s=(0.0, 0.002), shake_px=(0.0, 0.8), defocus_px=(0.0, 0.4),

@@ -21,7 +21,7 @@ from afrlift._cache_files import read_or_missing
 from afrlift.elevator import RunRecord
 from afrlift.hashing import content_key, sha256_file
 from afrlift.validation import require
-from afrlift.vision.frame_style import STYLE_VERSION
+from afrlift.vision.frame_style import STYLE_VERSION, StyleRanges
 from afrlift.vision.mask_files import read_masks, write_masks
 
 
@@ -43,7 +43,13 @@ class RenderSpec:
     def key_dict(self) -> dict:
         return {"w": self.width, "h": self.height, "sprites": self.sprites_per_material,
                 "sprite_seed": self.sprite_seed, "photos": list(self.photos), "style": self.style,
-                "seed": self.seed, "style_version": STYLE_VERSION, "v": 1}
+                "seed": self.seed, "style_version": STYLE_VERSION,
+                "ranges": self.ranges().to_dict(), "v": 1}
+
+    def ranges(self):
+        """The :class:`StyleRanges` that :attr:`style` names (part of the key, so that a change
+        of the ranges renders anew)."""
+        return StyleRanges.training() if self.style == "training" else StyleRanges.shifted()
 
     def bank(self):
         from afrlift.vision import folder_sprite_bank, procedural_sprite_bank
@@ -68,14 +74,14 @@ class RecordRenderer:
         self.__init__(state["spec"])
 
     def render(self, record: RunRecord, frame_ids=None) -> tuple[list[np.ndarray], list[np.ndarray]]:
-        from afrlift.vision import Compositor, StyleRanges, WindowCamera
+        from afrlift.vision import Compositor, WindowCamera
         if self._bank is None:
             self._bank = self.spec.bank()
         comp = self._comps.get(record.window)
         if comp is None:
             comp = self._comps[record.window] = Compositor(
                 WindowCamera(record.window, self.spec.width, self.spec.height), self._bank)
-        style = StyleRanges.training() if self.spec.style == "training" else StyleRanges.shifted()
+        style = self.spec.ranges()
         ids = range(len(record.frames)) if frame_ids is None else frame_ids
         images, masks = [], []
         for k in ids:
