@@ -73,7 +73,7 @@ def split(records, config: DatasetConfig) -> tuple[list, list]:
 
 
 def run(inputs: DatasetInputs, config: DatasetConfig, cache: Cache) -> DatasetResult:
-    from afrlift.vision import StyleRanges, build_dataset
+    from afrlift.vision import build_dataset
     from afrlift.vision.dataset import DatasetError, load_manifest
     d, t0 = config, time.perf_counter()
     train_recs, test_recs = split(inputs.records, d)
@@ -87,14 +87,13 @@ def run(inputs: DatasetInputs, config: DatasetConfig, cache: Cache) -> DatasetRe
     bank = spec.bank()
 
     def build(name: str, recs: list, n: int, offset: int, seed: int, style, bank_of) -> None:
-        styled = {} if style is None else {"style": style}     # None: the training style
         build_once(root / name, lambda out: build_dataset(
             _cycle(_frames(recs), n, d.seed + offset), out, bank=bank_of(), seed=seed,
             test_fraction=0.0 if name == "train" else 1.0, name=f"{name}-{key}", width=d.width,
-            height=d.height, progress=inputs.progress, **styled), load_manifest, "dataset")
-    build("train", train_recs, d.train_images, 0, d.seed, None, lambda: bank)
-    build("test", test_recs, d.test_images, 1, d.seed + 1, None, lambda: bank)
-    build("shifted", test_recs, d.shifted_images, 2, d.seed + 1000, StyleRanges.shifted(), sspec.bank)
+            height=d.height, progress=inputs.progress, style=style), load_manifest, "dataset")
+    build("train", train_recs, d.train_images, 0, d.seed, spec.ranges(), lambda: bank)
+    build("test", test_recs, d.test_images, 1, d.seed + 1, spec.ranges(), lambda: bank)
+    build("shifted", test_recs, d.shifted_images, 2, d.seed + 1000, sspec.ranges(), sspec.bank)
     out = DatasetResult(key=key, root=str(root), records_train=len(train_recs),
                         records_test=len(test_recs), frames_train=len(_frames(train_recs)),
                         frames_test=len(_frames(test_recs)),

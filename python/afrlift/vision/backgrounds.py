@@ -86,9 +86,10 @@ def _plate(rng: np.random.Generator, h: int, w: int) -> np.ndarray:
     """Relief shading (about 1 +- 0.3) of corrugated ribs or of tread plate's raised lozenges."""
     if rng.random() < 0.5:                                  # ribs, across or along the frame
         period = rng.uniform(8, 40)
-        axis = np.arange(w if rng.random() < 0.5 else h, dtype=np.float32)
+        across = rng.random() < 0.5                         # varies along x (vertical ribs)
+        axis = np.arange(w if across else h, dtype=np.float32)
         rib = rng.uniform(0.1, 0.3) * np.sin(2 * np.pi * axis / period + rng.uniform(0, 2 * np.pi))
-        return np.broadcast_to(rib[None, :] if rib.size == w else rib[:, None], (h, w)) + 1.0
+        return np.broadcast_to(rib[None, :] if across else rib[:, None], (h, w)) + 1.0
     relief = np.zeros((h, w), np.float32)
     step = rng.uniform(12, 30)
     length, width = step * rng.uniform(0.25, 0.35), max(1.0, step * rng.uniform(0.06, 0.1))

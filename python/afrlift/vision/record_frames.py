@@ -46,7 +46,7 @@ class RenderSpec:
                 "seed": self.seed, "style_version": STYLE_VERSION,
                 "ranges": self.ranges().to_dict(), "v": 1}
 
-    def ranges(self):
+    def ranges(self) -> StyleRanges:
         """The :class:`StyleRanges` that :attr:`style` names (part of the key, so that a change
         of the ranges renders anew)."""
         return StyleRanges.training() if self.style == "training" else StyleRanges.shifted()
