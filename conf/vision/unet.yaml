@@ -10,6 +10,7 @@ data:
   shifted_sprites: 100
   photos: {}          # your own photos: {wood: /path/to/wood_photos, paper: ...}
   seed: 0
+  train_style: training   # or shifted: train on the shifted set's style (the ceiling of transfer)
 train:
   model: unet
   model_kwargs: {width: 8}

@@ -149,3 +149,24 @@ def test_bad_value_on_the_command_line_exits_with_the_key_value_and_range(tmp_pa
     assert proc.returncode == 2
     assert "scene" in proc.stderr and "pulley_radius' = 9" in proc.stderr \
         and "allowed: a number in [0.05, 3.0]" in proc.stderr
+
+
+def test_training_in_the_shifted_style_renders_train_and_test_frames_so_and_keeps_the_shifted_set(
+        tiny_run, cache_dir, tmp_path):
+    from afrlift.vision import StyleRanges
+    from afrlift.vision.dataset import load_manifest
+    cache = tmp_path / "cache"
+    shutil.copytree(cache_dir, cache, ignore=shutil.ignore_patterns("locks"))
+    cfg = compose_cfg(["+experiment=wood", *TINY, "stages=[fill,dataset]", "vision.data.train_style=shifted"], cache)
+    run(cfg, out_dir=tmp_path / "run", base_dir=ROOT)
+    st = json.loads((tmp_path / "run" / "metrics.json").read_text())["stages"]["dataset"]
+    default = tiny_run[2]["stages"]["dataset"]
+    assert st["key"] != default["key"] and not st["cached"]          # another dataset, rendered anew
+    ceiling, usual = (cache / "vision" / "datasets" / st["key"]), (cache / "vision" / "datasets" / default["key"])
+    shifted = StyleRanges.shifted().to_dict()
+    for split in ("train", "test"):
+        m = load_manifest(ceiling / split)
+        assert {k: list(v) if isinstance(v, (list, tuple)) else v for k, v in m.data["style"].items()} == shifted
+        assert m.data["sprites"] == load_manifest(usual / split).data["sprites"]   # the training sprites
+    same = [(it["image_sha256"], it["mask_sha256"]) for it in load_manifest(ceiling / "shifted").data["items"]]
+    assert same == [(it["image_sha256"], it["mask_sha256"]) for it in load_manifest(usual / "shifted").data["items"]]

@@ -13,9 +13,11 @@ import pathlib
 from dataclasses import dataclass, field
 
 from afrlift.monitor.config import MonitorConfig
-from afrlift.validation import is_int, is_real, require
+from afrlift.validation import is_int, is_real, require, require_choice
 from afrlift.vision import TrainConfig
 from afrlift.vision.choices import LIGHT_KINDS, unet_stride
+
+TRAIN_STYLES = ("training", "shifted")
 
 
 @dataclass(frozen=True)
@@ -45,9 +47,15 @@ class DatasetConfig:
     empty = procedural photos."""
     seed: int = 0
     """Seed of the sprite bank, the split and every render."""
+    train_style: str = "training"
+    """Style of the training and test frames: ``training`` (domain randomisation,
+    ``StyleRanges.training()``) or ``shifted`` (the shifted set's own style, with the training
+    sprites: what the network reaches on the shifted set when trained in its style, the ceiling
+    of transfer). The shifted set itself is always the shifted style."""
 
     def __post_init__(self) -> None:
         o = "DatasetConfig"
+        require_choice(o, "train_style", self.train_style, TRAIN_STYLES)
         for k in ("width", "height"):
             v = getattr(self, k)
             require(is_int(v, 8, 8192), o, k, v, "integer in [8, 8192]")

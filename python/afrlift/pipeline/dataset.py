@@ -112,6 +112,6 @@ def inputs_for(plan: Plan, done: dict) -> tuple[DatasetInputs, DatasetConfig]:
     m = measure(plan)
     recs = tuple(m(c, v) for c, v in bar(train_states(plan), plan.progress, desc="load records",
                                           unit="record", leave=False))
-    return (DatasetInputs(recs, render_spec(plan),
+    return (DatasetInputs(recs, render_spec(plan, plan.vision.data.train_style),
                           render_spec(plan, "shifted", shifted_bank=True, seed_offset=1000),
                           plan.progress), plan.vision.data)
