@@ -166,7 +166,7 @@ def test_training_in_the_shifted_style_renders_train_and_test_frames_so_and_keep
     shifted = StyleRanges.shifted().to_dict()
     for split in ("train", "test"):
         m = load_manifest(ceiling / split)
-        assert {k: list(v) if isinstance(v, (list, tuple)) else v for k, v in m.data["style"].items()} == shifted
+        assert m.data["style"] == shifted
         assert m.data["sprites"] == load_manifest(usual / split).data["sprites"]   # the training sprites
     same = [(it["image_sha256"], it["mask_sha256"]) for it in load_manifest(ceiling / "shifted").data["items"]]
     assert same == [(it["image_sha256"], it["mask_sha256"]) for it in load_manifest(usual / "shifted").data["items"]]

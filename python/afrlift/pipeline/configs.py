@@ -16,8 +16,7 @@ from afrlift.monitor.config import MonitorConfig
 from afrlift.validation import is_int, is_real, require, require_choice
 from afrlift.vision import TrainConfig
 from afrlift.vision.choices import LIGHT_KINDS, unet_stride
-
-TRAIN_STYLES = ("training", "shifted")
+from afrlift.vision.record_frames import RENDER_STYLES
 
 
 @dataclass(frozen=True)
@@ -55,7 +54,7 @@ class DatasetConfig:
 
     def __post_init__(self) -> None:
         o = "DatasetConfig"
-        require_choice(o, "train_style", self.train_style, TRAIN_STYLES)
+        require_choice(o, "train_style", self.train_style, RENDER_STYLES)
         for k in ("width", "height"):
             v = getattr(self, k)
             require(is_int(v, 8, 8192), o, k, v, "integer in [8, 8192]")

@@ -20,9 +20,12 @@ import numpy as np
 from afrlift._cache_files import read_or_missing
 from afrlift.elevator import RunRecord
 from afrlift.hashing import content_key, sha256_file
-from afrlift.validation import require
+from afrlift.validation import require, require_choice
 from afrlift.vision.frame_style import STYLE_VERSION, StyleRanges
 from afrlift.vision.mask_files import read_masks, write_masks
+
+RENDER_STYLES = ("training", "shifted")
+"""The styles a :class:`RenderSpec` names: each the :class:`StyleRanges` constructor of that name."""
 
 
 @dataclass(frozen=True)
@@ -37,7 +40,7 @@ class RenderSpec:
     photos: tuple = ()
     """(material, folder) pairs of the user's own photos; empty = procedural sprites."""
     style: str = "training"
-    """'training' or 'shifted' StyleRanges."""
+    """One of :data:`RENDER_STYLES`."""
     seed: int = 0
 
     def key_dict(self) -> dict:
@@ -49,7 +52,8 @@ class RenderSpec:
     def ranges(self) -> StyleRanges:
         """The :class:`StyleRanges` that :attr:`style` names (part of the key, so that a change
         of the ranges renders anew)."""
-        return StyleRanges.training() if self.style == "training" else StyleRanges.shifted()
+        require_choice("RenderSpec", "style", self.style, RENDER_STYLES)
+        return getattr(StyleRanges, self.style)()
 
     def bank(self):
         from afrlift.vision import folder_sprite_bank, procedural_sprite_bank
